@@ -1,0 +1,3 @@
+"""ibfsi: immersed-boundary fluid-structure interaction for soft swimmers (Python + Taichi)."""
+
+__version__ = "0.1.0"

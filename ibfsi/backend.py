@@ -1,0 +1,86 @@
+"""Taichi backend: the one and only place that calls ``ti.init``.
+
+Everything else asks this module for the current precision (``real_dtype()``)
+and never initialises Taichi itself.  ``init`` may be called again in the same
+process with other settings (arch, precision, threads); it resets Taichi first,
+so kernels compiled for the previous settings are recompiled on next use.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+ARCHS = ("cpu", "cuda", "vulkan", "metal", "gpu")
+PRECISIONS = ("f64", "f32")
+
+
+@dataclass(frozen=True)
+class BackendConfig:
+    arch: str = "cpu"
+    precision: str = "f64"
+    threads: int = 0  # 0: all cores (os.cpu_count())
+
+    @property
+    def real(self) -> type:
+        return np.float64 if self.precision == "f64" else np.float32
+
+
+_current: BackendConfig | None = None
+
+
+def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
+         *, force: bool = False) -> BackendConfig:
+    """Initialise (or re-initialise) Taichi.
+
+    A call with the same settings as the active ones is a no-op unless
+    ``force``.  Raises ``ValueError`` naming the allowed values on bad input.
+    """
+    global _current
+    if arch not in ARCHS:
+        raise ValueError(f"backend.arch: {arch!r} is not one of {', '.join(ARCHS)}")
+    if precision not in PRECISIONS:
+        raise ValueError(f"backend.precision: {precision!r} is not one of {', '.join(PRECISIONS)}")
+    threads = int(threads or 0)
+    if threads < 0:
+        raise ValueError("backend.threads: must be >= 0 (0 = all cores)")
+    cfg = BackendConfig(arch, precision, threads)
+    if _current == cfg and not force:
+        return cfg
+    import taichi as ti
+
+    if _current is not None:
+        ti.reset()
+    kwargs = dict(
+        arch={"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan,
+              "metal": ti.metal, "gpu": ti.gpu}[arch],
+        default_fp=ti.f64 if precision == "f64" else ti.f32,
+        default_ip=ti.i32,
+        log_level=ti.WARN,
+        offline_cache=True,
+    )
+    if arch == "cpu":
+        kwargs["cpu_max_num_threads"] = threads or (os.cpu_count() or 1)
+    ti.init(**kwargs)
+    _current = cfg
+    return cfg
+
+
+def current() -> BackendConfig:
+    """The active configuration; initialises the default (cpu, f64) if none."""
+    if _current is None:
+        return init()
+    return _current
+
+
+def real_dtype() -> type:
+    """NumPy dtype of real arrays under the active precision."""
+    return current().real
+
+
+def fft_workers() -> int:
+    """Threads for scipy.fft, matching the Taichi CPU thread count."""
+    cfg = current()
+    return cfg.threads or (os.cpu_count() or 1)

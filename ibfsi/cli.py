@@ -1,0 +1,132 @@
+"""Command line: ``ibfsi run | sweep | gather | report | bench | schema``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _cmd_run(args) -> int:
+    from .io.case import CaseError, load_case, parse_override
+    from .simulation import EXIT_CODES, RunDirError, Simulation, resume_case
+
+    try:
+        if args.resume:
+            if args.case:
+                raise RunDirError("give either CASE or --resume DIR, not both")
+            case = resume_case(args.resume)
+            out = Path(args.resume)
+        else:
+            if not args.case:
+                raise RunDirError("missing CASE.toml (or --resume DIR)")
+            overrides = dict(parse_override(s) for s in args.set or [])
+            case = load_case(args.case, overrides)
+            out = Path(args.out or Path("runs") / case["case.name"])
+        if args.threads is not None:
+            case.data["backend"]["threads"] = args.threads
+        sim = Simulation(case, out, resume=bool(args.resume), overwrite=args.overwrite,
+                         progress=False if args.quiet else None)
+        summary = sim.run()
+    except CaseError as e:
+        print("\n".join(e.messages), file=sys.stderr)
+        return 3
+    except RunDirError as e:
+        print(f"ibfsi run: {e}", file=sys.stderr)
+        return 4
+    status = summary["status"]
+    if not args.quiet:
+        keys = [k for k in summary if k not in ("case", "cells")]
+        width = max(len(k) for k in keys)
+        for k in keys:
+            v = summary[k]
+            print(f"{k:<{width}}  {v:.6g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
+        print(f"outputs in {out}")
+    if status != "completed":
+        print(f"ibfsi run: {status}: {summary.get('reason')}", file=sys.stderr)
+    return EXIT_CODES.get(status, 1)
+
+
+def _cmd_schema(args) -> int:
+    from .io.schema import describe
+
+    print(describe())
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from .studies import sweep
+
+    return sweep.main(args)
+
+
+def _cmd_gather(args) -> int:
+    from .studies import sweep
+
+    return sweep.gather_main(args)
+
+
+def _cmd_report(args) -> int:
+    from .studies import report
+
+    return report.main(args)
+
+
+def _cmd_bench(args) -> int:
+    import runpy
+
+    bench = Path(__file__).resolve().parent.parent / "benchmarks" / "run.py"
+    if not bench.exists():
+        print("ibfsi bench: benchmarks/run.py is part of the source tree; run it from a checkout",
+              file=sys.stderr)
+        return 1
+    sys.argv = [str(bench)] + args.rest
+    runpy.run_path(str(bench), run_name="__main__")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ibfsi", description="Immersed-boundary FSI of soft swimmers")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run one case file")
+    r.add_argument("case", nargs="?", help="case file (TOML)")
+    r.add_argument("--out", help="run directory (default runs/<case.name>)")
+    r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a case key")
+    r.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint")
+    r.add_argument("--overwrite", action="store_true", help="replace a finished run in --out")
+    r.add_argument("--threads", type=int, help="CPU threads (overrides backend.threads)")
+    r.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
+    r.set_defaults(func=_cmd_run)
+    s = sub.add_parser("schema", help="print every case key with its default and meaning")
+    s.set_defaults(func=_cmd_schema)
+    w = sub.add_parser("sweep", help="run a parameter sweep")
+    w.add_argument("sweep_file")
+    w.add_argument("--out", help="sweep directory")
+    w.add_argument("--workers", type=int, default=None)
+    w.add_argument("--backend", choices=("local", "dask"), default="local")
+    w.add_argument("--scheduler", help="dask scheduler address")
+    w.add_argument("--dry-run", action="store_true")
+    w.add_argument("--emit", choices=("slurm",))
+    w.add_argument("--threads-per-run", type=int, default=None)
+    w.set_defaults(func=_cmd_sweep)
+    g = sub.add_parser("gather", help="collect a sweep directory's summaries into results.csv")
+    g.add_argument("dir")
+    g.set_defaults(func=_cmd_gather)
+    rp = sub.add_parser("report", help="Markdown report with tables and figures of a sweep")
+    rp.add_argument("dir", nargs="+")
+    rp.add_argument("--out", help="report directory (default DIR/report)")
+    rp.set_defaults(func=_cmd_report)
+    b = sub.add_parser("bench", help="run benchmarks/run.py")
+    b.add_argument("rest", nargs=argparse.REMAINDER)
+    b.set_defaults(func=_cmd_bench)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+"""Measured quantities: per-row time series (diagnostics.csv) and summary metrics.
+
+A probe has ``row(model)`` (scalars written to diagnostics.csv at each output
+time), optionally ``update(model)`` (called every step, for quantities that need
+every step, e.g. a maximum over the run), ``summary(model, rows)`` (metrics in
+summary.json) and ``get_state``/``set_state`` (JSON-able, saved in checkpoints).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .fluid import initial
+
+
+class Probe:
+    name = "probe"
+
+    def row(self, model) -> dict:
+        return {}
+
+    def update(self, model) -> None:
+        pass
+
+    def summary(self, model, rows: list[dict]) -> dict:
+        return {}
+
+    def get_state(self) -> dict:
+        return {}
+
+    def set_state(self, state: dict) -> None:
+        pass
+
+
+class FluidProbe(Probe):
+    """Kinetic energy E = rho/2 sum u^2 h^d, max |div u| (1/s), max |u|, CFL = max|u| dt/h."""
+
+    name = "fluid"
+
+    def __init__(self, dt: float):
+        self.dt = dt
+
+    def row(self, model):
+        return {
+            "kinetic_energy": model.fluid.kinetic_energy(model.state),
+            "max_divergence": model.fluid.max_divergence(model.state),
+            "max_speed": model.fluid.max_speed(model.state),
+            "cfl": model.cfl(self.dt),
+        }
+
+    def summary(self, model, rows):
+        return {
+            "max_divergence": model.fluid.max_divergence(model.state),
+            "kinetic_energy_final": model.fluid.kinetic_energy(model.state),
+            "max_cfl": max((r.get("cfl", 0.0) for r in rows), default=0.0),
+        }
+
+
+class TaylorGreenProbe(Probe):
+    """2D: ``l2_error_u`` = ||u - u_exact||_2 / ||u_exact - U0||_2 at t_end against the exact
+    translating, decaying Taylor-Green vortex (``fluid.initial``).
+
+    3D: there is no exact solution; at early times the kinetic energy decays at the
+    viscous rate of the initial modes, -d ln E/dt = 2 nu |k|^2 (nonlinear transfer
+    conserves E).  We report ``ke_decay_rate`` (fitted to ln E over the run's
+    first 10 % of time), ``ke_decay_rate_theory`` = 2 nu |k|^2 with the discrete
+    Laplacian's eigenvalue, and ``l2_error_u`` := |rate - theory| / theory.
+    """
+
+    name = "taylor_green"
+
+    def summary(self, model, rows):
+        c, g = model.case, model.grid
+        nu = c["fluid.viscosity"] / c["fluid.density"]
+        if g.dim == 2:
+            ex = initial.taylor_green(g, model.t, nu, c["fluid.amplitude"], c["fluid.wavenumber"],
+                                      c["fluid.background_velocity"])
+            bg = np.zeros(g.dim) if c["fluid.background_velocity"] is None else np.asarray(c["fluid.background_velocity"])
+            ref = ex - bg.reshape((g.dim,) + (1,) * g.dim)
+            err = np.linalg.norm(model.state.u - ex) / np.linalg.norm(ref)
+            return {"l2_error_u": float(err)}
+        # discrete eigenvalue of the Laplacian for the modes of u (|m| = wavenumber per axis)
+        k2 = sum((4 / h ** 2) * np.sin((2 * np.pi * c["fluid.wavenumber"] / L) * h / 2) ** 2
+                 for h, L in zip(g.h, g.length))
+        theory = 2 * nu * k2
+        ts = np.array([r["t"] for r in rows])
+        E = np.array([r["kinetic_energy"] for r in rows])
+        early = ts <= 0.1 * c["time.t_end"] + 1e-12
+        if early.sum() < 2:
+            early = np.arange(len(ts)) < max(2, len(ts) // 10)
+        rate = -np.polyfit(ts[early], np.log(E[early]), 1)[0]
+        return {"ke_decay_rate": float(rate), "ke_decay_rate_theory": float(theory),
+                "l2_error_u": float(abs(rate - theory) / theory)}
+
+
+def make_probes(case, model, dt: float) -> list[Probe]:
+    probes: list[Probe] = [FluidProbe(dt)]
+    if case["fluid.initial"] == "taylor_green" and not case.has_body:
+        probes.append(TaylorGreenProbe())
+    if model.body is not None:
+        from .bodies.probes import body_probes
+
+        probes.extend(body_probes(case, model, dt))
+    return probes

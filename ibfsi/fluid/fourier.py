@@ -1,0 +1,74 @@
+"""Exact Fourier symbols of the periodic MAC operators and the Stokes solve.
+
+With ``u_a[I]`` on the low face of cell ``I`` and ``k = 2 pi m / L``
+(Harlow & Welch 1965 grid; symbols as in Griffith 2009, J. Comput. Phys. 228):
+
+    divergence (faces -> centres):  D_a = (exp(i k_a h_a) - 1) / h_a
+    gradient   (centres -> faces):  G_a = (1 - exp(-i k_a h_a)) / h_a
+    Laplacian:                      L   = sum_a D_a G_a = -sum_a (4/h_a^2) sin^2(k_a h_a / 2)
+
+The Crank-Nicolson Stokes step with an exact projection,
+
+    (rho/dt - mu/2 L) u* = s,    u^{n+1} = u* - G phi,   L phi = D . u*,
+
+is diagonal in Fourier space: ``u^{n+1}_a = (s_a - G_a (D . s)/L) / A`` with
+``A = rho/dt - mu L/2`` (D, G and L commute on the periodic box), so the
+discrete divergence of ``u^{n+1}`` is zero to round-off.  The pressure of the
+discrete Stokes system ``A u^{n+1} + G p = s, D u^{n+1} = 0`` is
+``p = (D . s) / L`` (zero mean).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft as sfft
+
+from ..grid import Grid
+from .. import backend
+
+
+class FourierSolver:
+    """Precomputed symbols for one grid; rfftn over the spatial axes of (d, N...) arrays."""
+
+    def __init__(self, grid: Grid, dtype=None):
+        self.grid = grid
+        self.dtype = dtype or backend.real_dtype()
+        cdtype = np.complex128 if self.dtype == np.float64 else np.complex64
+        ks = grid.wavenumbers()
+        self.D = [((np.exp(1j * k * h) - 1) / h).astype(cdtype) for k, h in zip(ks, grid.h)]
+        self.G = [((1 - np.exp(-1j * k * h)) / h).astype(cdtype) for k, h in zip(ks, grid.h)]
+        lap = sum(-(4.0 / h**2) * np.sin(k * h / 2) ** 2 for k, h in zip(ks, grid.h))
+        self.L = np.asarray(lap, dtype=self.dtype)
+        inv_L = np.zeros_like(self.L)
+        nz = self.L != 0
+        inv_L[nz] = 1.0 / self.L[nz]
+        self.inv_L = inv_L
+        self.axes = tuple(range(1, grid.dim + 1))
+
+    def forward(self, v: np.ndarray) -> np.ndarray:
+        return sfft.rfftn(v, axes=self.axes, workers=backend.fft_workers())
+
+    def inverse(self, vh: np.ndarray) -> np.ndarray:
+        return sfft.irfftn(vh, s=self.grid.cells, axes=self.axes, workers=backend.fft_workers())
+
+    def divergence_hat(self, vh):
+        return sum(self.D[a] * vh[a] for a in range(self.grid.dim))
+
+    def stokes_solve(self, sh: np.ndarray, rho_over_dt: float, mu: float,
+                     want_pressure: bool = False):
+        """In place on ``sh`` (Fourier coefficients of s): returns (u^{n+1} hat, p hat or None)."""
+        div = self.divergence_hat(sh)
+        phi = div * self.inv_L
+        inv_A = 1.0 / (rho_over_dt - 0.5 * mu * self.L)
+        for a in range(self.grid.dim):
+            sh[a] -= self.G[a] * phi
+            sh[a] *= inv_A
+        return sh, (phi if want_pressure else None)
+
+    def project(self, u: np.ndarray) -> np.ndarray:
+        """Exact discrete Leray projection u - G L^{-1} D u (mean kept)."""
+        uh = self.forward(u)
+        phi = self.divergence_hat(uh) * self.inv_L
+        for a in range(self.grid.dim):
+            uh[a] -= self.G[a] * phi
+        return self.inverse(uh).astype(u.dtype, copy=False)

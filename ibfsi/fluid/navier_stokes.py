@@ -1,0 +1,111 @@
+"""Semi-implicit incompressible Navier-Stokes step on the periodic MAC grid.
+
+    rho (du/dt + u.grad u) = -grad p + mu lap u + f,   div u = 0.
+
+Scheme (second order in space and time; cf. Griffith 2009; Brown, Cortez &
+Minion 2001 for the projection; Kim & Moin 1985 for CN/AB2):
+
+    rho (u^{n+1} - u^n)/dt + G p = mu/2 L (u^{n+1} + u^n)
+                                   - rho (3/2 N^n - 1/2 N^{n-1}) + f^{n+1/2},
+    D u^{n+1} = 0,
+
+Crank-Nicolson viscosity, Adams-Bashforth-2 convection ``N = div(u u)`` with
+QUICK fluxes (``convection.py``; the first step uses forward Euler for N), and
+the exact discrete projection solved in Fourier space (``fourier.py``), so
+``|D u^{n+1}|`` is round-off.  One forward and one inverse real FFT per
+velocity component per step.  ``f`` is a force density (N/m^3), e.g. the
+spread immersed-boundary force evaluated at ``t^{n+1/2}``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import backend
+from ..grid import Grid
+from . import operators as ops
+from .fourier import FourierSolver
+
+
+class FluidState:
+    """Velocity on the faces (d, N...), the previous convective term, pressure (N...)."""
+
+    def __init__(self, grid: Grid, dtype=None):
+        dtype = dtype or backend.real_dtype()
+        self.grid = grid
+        self.u = np.zeros(grid.vector_shape, dtype=dtype)
+        self.n_old = np.zeros(grid.vector_shape, dtype=dtype)
+        self.p = np.zeros(grid.cells, dtype=dtype)
+        self.has_n_old = False
+
+    def arrays(self) -> dict:
+        return {"u": self.u, "n_old": self.n_old, "p": self.p,
+                "has_n_old": np.array(self.has_n_old)}
+
+    def load(self, arrays: dict):
+        self.u[...] = arrays["u"]
+        self.n_old[...] = arrays["n_old"]
+        self.p[...] = arrays["p"]
+        self.has_n_old = bool(arrays["has_n_old"])
+
+
+class NavierStokes:
+    """Advances a FluidState by dt; ``step(state, dt, f)`` with f a force density or None."""
+
+    def __init__(self, grid: Grid, density: float, viscosity: float, dtype=None):
+        self.grid = grid
+        self.rho = float(density)
+        self.mu = float(viscosity)
+        self.dtype = dtype or backend.real_dtype()
+        self.fourier = FourierSolver(grid, self.dtype)
+        self.inv_h = ops.pad3([1.0 / h for h in grid.h])
+        self._s = np.zeros(grid.vector_shape, dtype=self.dtype)
+        self._zero_f = np.zeros(grid.vector_shape, dtype=self.dtype)
+        self._div = np.zeros(grid.cells, dtype=self.dtype)
+        self.timings = {"convection": 0.0, "fourier": 0.0}
+
+    def new_state(self) -> FluidState:
+        return FluidState(self.grid, self.dtype)
+
+    def set_velocity(self, state: FluidState, u: np.ndarray, project: bool = True):
+        """Set the face velocities (d, N...) and, by default, project them onto div u = 0."""
+        u = np.asarray(u, dtype=self.dtype)
+        if u.shape != self.grid.vector_shape:
+            raise ValueError(f"velocity shape {u.shape} != {self.grid.vector_shape}")
+        state.u[...] = self.fourier.project(u) if project else u
+        state.has_n_old = False
+
+    def step(self, state: FluidState, dt: float, f: np.ndarray | None = None,
+             want_pressure: bool = False):
+        import time
+
+        g = self.grid
+        t0 = time.perf_counter()
+        c_new, c_old = (1.5, 0.5) if state.has_n_old else (1.0, 0.0)
+        ops.explicit_rhs(state.u, state.n_old, self._zero_f if f is None else f, self._s,
+                         g.cells, g.dim, self.inv_h, self.rho, self.rho / dt, self.mu,
+                         c_new, c_old)
+        state.has_n_old = True
+        t1 = time.perf_counter()
+        sh = self.fourier.forward(self._s)
+        sh, ph = self.fourier.stokes_solve(sh, self.rho / dt, self.mu, want_pressure)
+        state.u[...] = self.fourier.inverse(sh)
+        if want_pressure:
+            state.p[...] = self.fourier.inverse(ph[None])[0]
+        t2 = time.perf_counter()
+        self.timings["convection"] += t1 - t0
+        self.timings["fourier"] += t2 - t1
+
+    def divergence(self, u: np.ndarray) -> np.ndarray:
+        ops.divergence(u, self._div, self.grid.cells, self.grid.dim, self.inv_h)
+        return self._div
+
+    def max_divergence(self, state: FluidState) -> float:
+        return float(np.abs(self.divergence(state.u)).max())
+
+    def kinetic_energy(self, state: FluidState) -> float:
+        """E = rho/2 sum_a sum_faces u_a^2 h^d (J, or J/m in 2D)."""
+        return 0.5 * self.rho * float(np.sum(state.u.astype(np.float64) ** 2)) * self.grid.cell_volume
+
+    def max_speed(self, state: FluidState) -> float:
+        return float(np.abs(state.u).max())

@@ -1,0 +1,56 @@
+"""Taichi stencil kernels on the periodic MAC grid (dimension generic)."""
+
+
+import numpy as np
+import taichi as ti
+
+from .convection import convection_at, laplacian_at, _wrap
+
+
+@ti.kernel
+def explicit_rhs(u: ti.types.ndarray(), n_old: ti.types.ndarray(), f: ti.types.ndarray(),
+                 s: ti.types.ndarray(), shape: ti.template(), d: ti.template(),
+                 inv_h: ti.types.vector(3, float), rho: float, rho_over_dt: float, mu: float,
+                 c_new: float, c_old: float):
+    """s_a = (rho/dt) u_a + mu/2 L u_a - rho (c_new N_a^n - c_old N_a^{n-1}) + f_a;
+    then N^{n-1} <- N^n.  (AB2: c_new = 3/2, c_old = 1/2; first step 1, 0.)"""
+    n = ti.Vector(shape, ti.i32)
+    ih = ti.Vector([inv_h[b] for b in ti.static(range(d))])
+    ih2 = ih * ih
+    for a in ti.static(range(d)):
+        for I in ti.grouped(ti.ndrange(*shape)):
+            N = convection_at(u, a, I, n, ih, d)
+            lap = laplacian_at(u, a, I, n, ih2, d)
+            s[a, I] = (rho_over_dt * u[a, I] + 0.5 * mu * lap
+                       - rho * (c_new * N - c_old * n_old[a, I]) + f[a, I])
+            n_old[a, I] = N
+
+
+@ti.kernel
+def convection(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.template(),
+               d: ti.template(), inv_h: ti.types.vector(3, float)):
+    """out_a = N_a(u) = div(u u_a) with QUICK fluxes (see convection.py)."""
+    n = ti.Vector(shape, ti.i32)
+    ih = ti.Vector([inv_h[b] for b in ti.static(range(d))])
+    for a in ti.static(range(d)):
+        for I in ti.grouped(ti.ndrange(*shape)):
+            out[a, I] = convection_at(u, a, I, n, ih, d)
+
+
+@ti.kernel
+def divergence(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.template(),
+               d: ti.template(), inv_h: ti.types.vector(3, float)):
+    """(div u)(I) = sum_a (u_a[I + e_a] - u_a[I]) / h_a at cell centres."""
+    n = ti.Vector(shape, ti.i32)
+    for I in ti.grouped(ti.ndrange(*shape)):
+        acc = 0.0
+        for a in ti.static(range(d)):
+            ea = ti.Vector.unit(d, a, ti.i32)
+            acc += (u[a, _wrap(I + ea, n)] - u[a, I]) * inv_h[a]
+        out[I] = acc
+
+
+def pad3(v) -> np.ndarray:
+    out = np.ones(3)
+    out[: len(v)] = v
+    return out

@@ -1,0 +1,71 @@
+"""Uniform periodic staggered (MAC) grid, pure Python.
+
+Box ``[0, L_1) x ... x [0, L_d)`` with ``N_a`` cells of size ``h_a = L_a / N_a``
+along axis ``a``.  Pressure and other scalars live at cell centres
+``x = (I + 1/2) h``.  Velocity component ``u_a`` lives on the faces normal to
+axis ``a``; ``u_a[I]`` sits on the *low* face of cell ``I``:
+``x_a = I_a h_a``, ``x_b = (I_b + 1/2) h_b`` for ``b != a``
+(the jax-cfd convention: offset 0 along ``a``, 1/2 elsewhere).
+
+A vector field is one array of shape ``(d, N_1, ..., N_d)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Grid:
+    cells: tuple[int, ...]
+    length: tuple[float, ...]
+
+    def __post_init__(self):
+        object.__setattr__(self, "cells", tuple(int(n) for n in self.cells))
+        object.__setattr__(self, "length", tuple(float(v) for v in self.length))
+        if len(self.cells) not in (2, 3) or len(self.length) != len(self.cells):
+            raise ValueError("grid: cells and length must both have 2 or 3 entries")
+        if min(self.cells) < 4 or min(self.length) <= 0:
+            raise ValueError("grid: need at least 4 cells and positive lengths per axis")
+
+    @property
+    def dim(self) -> int:
+        return len(self.cells)
+
+    @property
+    def h(self) -> tuple[float, ...]:
+        return tuple(L / n for L, n in zip(self.length, self.cells))
+
+    @property
+    def cell_volume(self) -> float:
+        return float(np.prod(self.h))
+
+    @property
+    def n_cells(self) -> int:
+        return int(np.prod(self.cells))
+
+    @property
+    def vector_shape(self) -> tuple[int, ...]:
+        return (self.dim, *self.cells)
+
+    def offset(self, component: int | None) -> tuple[float, ...]:
+        """Staggered offset in cells: ``None`` = cell centre, ``a`` = faces normal to a."""
+        return tuple(0.0 if b == component else 0.5 for b in range(self.dim))
+
+    def coordinates(self, component: int | None = None) -> list[np.ndarray]:
+        """Broadcastable coordinate arrays (``np.meshgrid(..., indexing='ij', sparse=True)``)."""
+        off = self.offset(component)
+        axes = [(np.arange(n) + o) * h for n, o, h in zip(self.cells, off, self.h)]
+        return np.meshgrid(*axes, indexing="ij", sparse=True)
+
+    def wavenumbers(self) -> list[np.ndarray]:
+        """Angular wavenumbers k_a = 2 pi m / L_a for an rfftn over all axes (broadcastable)."""
+        ks = []
+        for a, (n, L) in enumerate(zip(self.cells, self.length)):
+            m = np.fft.rfftfreq(n, 1.0 / n) if a == self.dim - 1 else np.fft.fftfreq(n, 1.0 / n)
+            shape = [1] * self.dim
+            shape[a] = m.size
+            ks.append((2 * np.pi * m / L).reshape(shape))
+        return ks

@@ -1,0 +1,318 @@
+"""Case files: TOML -> a validated, fully resolved ``Case``.
+
+Validation happens before anything is allocated.  Every problem is reported as
+``<file>: [section] key: message``; all problems of a document are collected
+into one ``CaseError``.  Unknown sections and keys are rejected with a
+"did you mean" suggestion.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+import tomli_w
+
+from .schema import REQUIRED, SCHEMA, SHAPES_2D, SHAPES_3D, Key
+
+
+class CaseError(ValueError):
+    """A case document is invalid; ``messages`` lists each problem."""
+
+    def __init__(self, messages: list[str]):
+        self.messages = list(messages)
+        super().__init__("\n".join(self.messages))
+
+
+class Case:
+    """A resolved case: ``case["fluid.density"]`` or ``case.data["fluid"]["density"]``."""
+
+    def __init__(self, data: dict, source: str = "case.toml", base_dir: Path | None = None):
+        self.data = data
+        self.source = source
+        self.base_dir = Path(base_dir) if base_dir else Path.cwd()
+
+    def __getitem__(self, dotted: str) -> Any:
+        sec, key = dotted.split(".", 1)
+        return self.data[sec][key]
+
+    def get(self, dotted: str, default=None):
+        try:
+            v = self[dotted]
+        except KeyError:
+            return default
+        return default if v is None else v
+
+    @property
+    def dim(self) -> int:
+        return len(self.data["grid"]["cells"])
+
+    @property
+    def has_body(self) -> bool:
+        return self.data["body"]["shape"] != "none"
+
+    def to_toml(self) -> str:
+        clean = {s: {k: v for k, v in keys.items() if v is not None} for s, keys in self.data.items()}
+        return tomli_w.dumps(clean)
+
+
+def _suggest(word: str, options) -> str:
+    m = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f" (did you mean '{m[0]}'?)" if m else ""
+
+
+def _check_value(spec: Key, value: Any) -> tuple[Any, str | None]:
+    """Coerce and check one value; returns (value, error message or None)."""
+    kind = spec.kind
+    if kind in ("float", "int"):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return value, f"expected a number, got {type(value).__name__} {value!r}"
+        if kind == "int":
+            if isinstance(value, float):
+                if not value.is_integer():
+                    return value, f"expected an integer, got {value!r}"
+                value = int(value)
+        else:
+            value = float(value)
+        if not math.isfinite(value):
+            return value, f"must be finite, got {value!r}"
+        items = [value]
+    elif kind in ("floats", "ints"):
+        if not isinstance(value, list):
+            return value, f"expected a list of numbers, got {type(value).__name__} {value!r}"
+        if spec.length and len(value) not in spec.length:
+            return value, f"expected {' or '.join(map(str, spec.length))} entries, got {len(value)}"
+        out = []
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                return value, f"expected a list of numbers, got an entry {v!r}"
+            if kind == "ints":
+                if isinstance(v, float) and not v.is_integer():
+                    return value, f"expected integers, got {v!r}"
+                v = int(v)
+            else:
+                v = float(v)
+            if not math.isfinite(v):
+                return value, f"entries must be finite, got {v!r}"
+            out.append(v)
+        value = out
+        items = out
+    elif kind == "bool":
+        if not isinstance(value, bool):
+            return value, f"expected true or false, got {value!r}"
+        return value, None
+    elif kind == "str":
+        if not isinstance(value, str):
+            return value, f"expected a string, got {type(value).__name__} {value!r}"
+        if spec.choices and value not in spec.choices:
+            return value, (f"{value!r} is not allowed; allowed values: {', '.join(spec.choices)}"
+                           + _suggest(value, spec.choices))
+        return value, None
+    else:  # pragma: no cover
+        raise AssertionError(kind)
+    for v in items:
+        if spec.gt is not None and not v > spec.gt:
+            return value, f"must be > {spec.gt:g}, got {v!r}"
+        if spec.min is not None and v < spec.min:
+            return value, f"must be >= {spec.min:g}, got {v!r}"
+        if spec.max is not None and v > spec.max:
+            return value, f"must be <= {spec.max:g}, got {v!r}"
+    return value, None
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``"fluid.viscosity=1e-3"`` -> ("fluid.viscosity", 0.001); the value is parsed as TOML."""
+    if "=" not in text or "." not in text.split("=", 1)[0]:
+        raise CaseError([f"--set {text}: expected section.key=value"])
+    key, raw = text.split("=", 1)
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw  # a bare string
+    return key.strip(), value
+
+
+def apply_overrides(doc: dict, overrides: dict[str, Any]) -> dict:
+    doc = copy.deepcopy(doc)
+    for dotted, value in overrides.items():
+        parts = dotted.split(".")
+        if len(parts) != 2:
+            raise CaseError([f"override {dotted}: expected section.key"])
+        sec = doc.setdefault(parts[0], {})
+        if not isinstance(sec, dict):
+            raise CaseError([f"override {dotted}: [{parts[0]}] is not a table"])
+        sec[parts[1]] = value
+    return doc
+
+
+def validate(doc: Any, source: str = "case.toml", base_dir: Path | None = None) -> Case:
+    """Check a parsed TOML document against SCHEMA; return the resolved Case or raise CaseError."""
+    errs: list[str] = []
+
+    def err(sec, key, msg):
+        where = f"[{sec}] {key}" if key else f"[{sec}]"
+        errs.append(f"{source}: {where}: {msg}")
+
+    if not isinstance(doc, dict):
+        raise CaseError([f"{source}: the case must be a TOML table"])
+    data: dict[str, dict] = {}
+    for sec, val in doc.items():
+        if sec not in SCHEMA:
+            errs.append(f"{source}: [{sec}]: unknown section{_suggest(sec, SCHEMA)}; "
+                        f"sections are: {', '.join(SCHEMA)}")
+            continue
+        if not isinstance(val, dict):
+            err(sec, "", f"expected a table, got {type(val).__name__}")
+            continue
+        for key in val:
+            if key not in SCHEMA[sec]:
+                err(sec, key, f"unknown key{_suggest(key, SCHEMA[sec])}; keys of [{sec}] are: "
+                    f"{', '.join(SCHEMA[sec])}")
+    for sec, keys in SCHEMA.items():
+        given = doc.get(sec, {}) if isinstance(doc.get(sec, {}), dict) else {}
+        out = {}
+        for key, spec in keys.items():
+            if key in given:
+                value, msg = _check_value(spec, given[key])
+                if msg:
+                    err(sec, key, msg)
+                out[key] = value
+            elif spec.default is REQUIRED:
+                err(sec, key, f"is required ({spec.doc}{', ' + spec.unit if spec.unit else ''})")
+                out[key] = None
+            else:
+                out[key] = copy.deepcopy(spec.default)
+        data[sec] = out
+    if errs:
+        raise CaseError(errs)
+    _cross_checks(data, err)
+    if errs:
+        raise CaseError(errs)
+    return Case(data, source, base_dir)
+
+
+def _cross_checks(data: dict, err) -> None:
+    """Checks that involve several keys (the case is otherwise well-typed here)."""
+    g, b, m, a, t, f = (data[s] for s in ("grid", "body", "material", "activation", "time", "fluid"))
+    d = len(g["cells"])
+    if len(g["length"]) != d:
+        err("grid", "length", f"has {len(g['length'])} entries but grid.cells has {d}")
+        return
+    for sec, key in (("body", "center"), ("body", "initial_stretch"), ("fluid", "background_velocity")):
+        v = data[sec][key]
+        if v is not None and len(v) != d:
+            err(sec, key, f"has {len(v)} entries for a {d}D grid")
+    if t["dt"] > t["t_end"]:
+        err("time", "dt", f"dt = {t['dt']:g} s is longer than t_end = {t['t_end']:g} s")
+    if f["initial"] == "taylor_green":
+        for n in g["cells"]:
+            if n % 2:
+                err("grid", "cells", "Taylor-Green initial field needs even cell counts")
+                break
+    shape = b["shape"]
+    if shape == "none":
+        if a["pattern"] != "none":
+            err("activation", "pattern", f"{a['pattern']!r} needs a body; [body] shape is 'none'")
+        return
+    if d == 2 and shape in SHAPES_3D:
+        err("body", "shape", f"{shape!r} is a 3D body but the grid is 2D; 2D shapes: {', '.join(SHAPES_2D)}")
+        return
+    if d == 3 and shape in SHAPES_2D:
+        err("body", "shape", f"{shape!r} is a 2D body but the grid is 3D; 3D shapes: {', '.join(SHAPES_3D)}")
+        return
+    needs = {
+        "disk": ("radius",), "ball": ("radius",), "ring": ("radius", "thickness"),
+        "annulus": ("inner_radius", "outer_radius"), "spherical_shell": ("inner_radius", "outer_radius"),
+        "ellipse": ("semi_axes",), "ellipsoid": ("semi_axes",),
+        "bell": ("radius",), "bell_section": ("radius",), "mesh": ("mesh_file",),
+    }[shape]
+    for key in needs:
+        if b[key] is None:
+            err("body", key, f"is required for shape = {shape!r}")
+    if b["semi_axes"] is not None and len(b["semi_axes"]) != d:
+        err("body", "semi_axes", f"has {len(b['semi_axes'])} entries for a {d}D grid")
+    if b["inner_radius"] is not None and b["outer_radius"] is not None \
+            and b["inner_radius"] >= b["outer_radius"]:
+        err("body", "inner_radius", f"must be smaller than outer_radius ({b['outer_radius']:g} m)")
+    if m["shear_modulus"] is None:
+        err("material", "shear_modulus", "is required when the case has a body")
+    if shape in ("disk", "ellipse", "ball", "ellipsoid") and a["pattern"] != "none":
+        err("activation", "pattern", f"{a['pattern']!r} needs fibres; shape {shape!r} has none "
+            "(use annulus, ring, spherical_shell, bell or bell_section)")
+    if a["pattern"] != "none":
+        if (a["tension"] is None) == (a["tension_ratio"] is None):
+            err("activation", "tension", "give exactly one of tension (Pa) and tension_ratio (T/mu)")
+        if a["pattern"] == "sector" and shape == "bell_section":
+            err("activation", "pattern", "'sector' needs an azimuth; in 2D use shape = 'ring'")
+    if shape in ("bell", "bell_section") and b["radius"] is not None:
+        r = b["radius"]
+        for key, frac in (("height", 0.6), ("apex_thickness", 0.25), ("margin_thickness", 0.1)):
+            if b[key] is not None and b[key] > 2 * r:
+                err("body", key, f"{b[key]:g} m is implausibly large for a bell of radius {r:g} m")
+        ht = b["height"] if b["height"] is not None else 0.6 * r
+        at = b["apex_thickness"] if b["apex_thickness"] is not None else 0.25 * r
+        if at >= ht:
+            err("body", "apex_thickness", f"must be smaller than the bell height ({ht:g} m)")
+    if b["muscle_fraction"] is not None and shape not in ("bell", "bell_section"):
+        err("body", "muscle_fraction", f"applies to bell shapes only, not {shape!r}")
+    # the body must fit in the box
+    ext = _body_extent(b)
+    if ext is not None:
+        center = b["center"] or [L / 2 for L in g["length"]]
+        for ax in range(d):
+            lo, hi = center[ax] - ext[ax], center[ax] + ext[ax]
+            if lo < 0 or hi > g["length"][ax]:
+                err("body", "center", f"the body spans [{lo:.4g}, {hi:.4g}] m along axis {ax}, "
+                    f"outside the box [0, {g['length'][ax]:g}] m")
+                break
+
+
+def _body_extent(b: dict) -> list[float] | None:
+    """Half-extent of the (stretched) body along each axis, an upper bound; None if unknown."""
+    shape = b["shape"]
+    r = None
+    if shape in ("disk", "ball", "bell", "bell_section"):
+        r = b["radius"]
+    elif shape == "ring":
+        r = None if b["radius"] is None or b["thickness"] is None else b["radius"] + b["thickness"] / 2
+    elif shape in ("annulus", "spherical_shell"):
+        r = b["outer_radius"]
+    elif shape in ("ellipse", "ellipsoid") and b["semi_axes"]:
+        ext = list(b["semi_axes"])
+        return [e * s for e, s in zip(ext, b["initial_stretch"] or [1.0] * len(ext))]
+    if r is None:
+        return None
+    ext = [r * 1.1] * (len(b["center"]) if b["center"] else 3)
+    if b["initial_stretch"]:
+        ext = [r * 1.1 * s for s in b["initial_stretch"]]
+    return ext
+
+
+def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case:
+    """Read and validate a case file; ``overrides`` maps dotted keys to values (``--set``)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise CaseError([f"{path}: cannot read: {e.strerror}"]) from None
+    return loads_case(text, source=str(path), base_dir=path.parent, overrides=overrides)
+
+
+def loads_case(text: str, source: str = "case.toml", base_dir: Path | None = None,
+               overrides: dict[str, Any] | None = None) -> Case:
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise CaseError([f"{source}: not valid TOML: {e}"]) from None
+    if overrides:
+        doc = apply_overrides(doc, overrides)
+    return validate(doc, source, base_dir)

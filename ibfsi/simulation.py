@@ -1,0 +1,250 @@
+"""Simulation: the clock, schedules, outputs, checkpoints, signals and the divergence guard.
+
+``run(case, out_dir)`` is what ``ibfsi run`` calls.  The run directory holds
+
+    case.toml         the resolved case (every default filled in)
+    manifest.json     ibfsi version, git revision, Taichi arch/precision, host, start/end
+    diagnostics.csv   one row per output time
+    summary.json      status ("completed" | "diverged" | "interrupted" | "running"), metrics
+    checkpoint.npz    complete state (fluid, solid, clock, probes, diagnostics so far)
+    mesh/body.pvd     solid mesh series (VTU files), when output.mesh_every > 0
+    recording.rrd     rerun recording, when output.rerun = true
+
+The time step is made uniform so that an integer number of steps lands exactly
+on t_end: dt_used = t_end / ceil(t_end / dt) <= dt.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__, backend
+from .io import output
+from .io.case import Case, CaseError, loads_case
+
+
+class RunDirError(RuntimeError):
+    pass
+
+
+EXIT_CODES = {"completed": 0, "diverged": 2, "interrupted": 130}
+
+
+def _every(interval, dt, default_steps) -> int:
+    if interval is None:
+        return default_steps
+    if interval <= 0:
+        return 0
+    return max(1, int(round(interval / dt)))
+
+
+class Simulation:
+    def __init__(self, case: Case, out_dir: Path, *, resume: bool = False, overwrite: bool = False,
+                 progress: bool | None = None):
+        self.case = case
+        self.out = Path(out_dir)
+        self.resume = resume
+        self._check_run_dir(overwrite)
+        from .stability import check_time_step
+
+        check_time_step(case)
+        self.backend = backend.init(case["backend.arch"], case["backend.precision"],
+                                    case["backend.threads"])
+        n = max(1, math.ceil(case["time.t_end"] / case["time.dt"] - 1e-9))
+        self.n_steps = n
+        self.dt = case["time.t_end"] / n
+        from .model import FSIModel
+        from .diagnostics import make_probes
+
+        self.model = FSIModel(case)
+        self.probes = make_probes(case, self.model, self.dt)
+        self.rows: list[dict] = []
+        self.every_diag = _every(case["output.diagnostics_every"], self.dt, max(1, n // 200))
+        self.every_mesh = _every(case["output.mesh_every"], self.dt, 0)
+        self.every_ckpt = _every(case["output.checkpoint_every"], self.dt, 0)
+        self.every_rerun = _every(case["output.rerun_every"] or case["output.mesh_every"]
+                                  or case["output.diagnostics_every"], self.dt, self.every_diag)
+        self.progress = case["output.progress"] if progress is None else progress
+        self.wall_before = 0.0
+        self.started = output.now_iso()
+        self._stop_signal = None
+        self.mesh_series = None
+        self.recorder = None
+
+    # ------------------------------------------------------------ run directory
+    def _check_run_dir(self, overwrite: bool):
+        summ = self.out / "summary.json"
+        if self.resume:
+            if not (self.out / "checkpoint.npz").exists():
+                raise RunDirError(f"{self.out}: no checkpoint.npz to resume from")
+            return
+        if summ.exists() and not overwrite:
+            status = output.read_json(summ).get("status")
+            raise RunDirError(f"{self.out} already holds a run (status {status!r}); "
+                              "use --resume to continue it or --overwrite to replace it")
+        self.out.mkdir(parents=True, exist_ok=True)
+        for stale in ("checkpoint.npz", "diagnostics.csv", "summary.json"):
+            (self.out / stale).unlink(missing_ok=True)
+
+    def _manifest(self, status, ended=None):
+        return {
+            "ibfsi_version": __version__,
+            "git_revision": output.git_revision(),
+            "taichi_arch": self.backend.arch,
+            "precision": self.backend.precision,
+            "threads": backend.fft_workers(),
+            "host": output.host(),
+            "python": sys.version.split()[0],
+            "started": self.started,
+            "ended": ended,
+            "status": status,
+            "case_file": self.case.source,
+            "steps_total": self.n_steps,
+            "dt_used": self.dt,
+        }
+
+    # ------------------------------------------------------------ checkpoints
+    def write_checkpoint(self):
+        arrays = self.model.state_arrays()
+        meta = {"rows": self.rows, "probes": {p.name: p.get_state() for p in self.probes},
+                "wall_seconds": self.wall_before + (time.perf_counter() - self._t0),
+                "mesh_entries": self.mesh_series.entries if self.mesh_series else []}
+        arrays["meta_json"] = np.frombuffer(json.dumps(output._jsonable(meta)).encode(), dtype=np.uint8)
+        output.write_npz(self.out / "checkpoint.npz", arrays)
+        output.write_csv(self.out / "diagnostics.csv", self.rows)
+
+    def _load_checkpoint(self):
+        with np.load(self.out / "checkpoint.npz") as z:
+            arrays = {k: z[k] for k in z.files}
+        meta = json.loads(arrays.pop("meta_json").tobytes().decode())
+        self.model.load_state_arrays(arrays)
+        self.rows = meta["rows"]
+        for p in self.probes:
+            p.set_state(meta["probes"].get(p.name, {}))
+        self.wall_before = meta["wall_seconds"]
+
+    # ------------------------------------------------------------ signals
+    def _on_signal(self, signum, frame):
+        self._stop_signal = signum
+
+    # ------------------------------------------------------------ the loop
+    def run(self) -> dict:
+        self._t0 = time.perf_counter()
+        if self.resume:
+            self._load_checkpoint()
+        else:
+            output.atomic_write_text(self.out / "case.toml", self.case.to_toml())
+        output.write_json(self.out / "manifest.json", self._manifest("running"))
+        if self.every_mesh and self.model.body is not None:
+            self.mesh_series = output.MeshSeries(self.out / "mesh")
+        if self.case["output.rerun"]:
+            from .io.rerun_log import RerunRecorder
+
+            self.recorder = RerunRecorder(self.out / "recording.rrd", self.model)
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        status, reason = "running", None
+        try:
+            if self.model.steps == 0:
+                self._record(force=True)
+            bar = None
+            if self.progress:
+                from tqdm import tqdm
+
+                bar = tqdm(total=self.n_steps, initial=self.model.steps, unit="step",
+                           desc=self.case["case.name"], mininterval=1.0, file=sys.stderr,
+                           dynamic_ncols=True)
+            while self.model.steps < self.n_steps:
+                diag_now = self.every_diag and (self.model.steps + 1) % self.every_diag == 0
+                self.model.step(self.dt, want_pressure=bool(diag_now) or self.model.steps + 1 == self.n_steps)
+                for p in self.probes:
+                    p.update(self.model)
+                reason = self.model.health(self.dt)
+                if reason:
+                    status = "diverged"
+                    break
+                self._record()
+                if bar is not None:
+                    bar.update(1)
+                    if self.model.steps % 20 == 0:
+                        bar.set_postfix(t=f"{self.model.t:.4g}s", cfl=f"{self.model.cfl(self.dt):.2f}",
+                                        refresh=False)
+                if self.every_ckpt and self.model.steps % self.every_ckpt == 0:
+                    self.write_checkpoint()
+                if self._stop_signal is not None:
+                    status = "interrupted"
+                    reason = f"stopped by signal {signal.Signals(self._stop_signal).name}"
+                    self.write_checkpoint()
+                    break
+            else:
+                status = "completed"
+            if bar is not None:
+                bar.close()
+            if status == "completed":
+                self._record(force=True)
+                self.write_checkpoint()
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+        return self._finish(status, reason)
+
+    def _record(self, force=False):
+        m = self.model
+        k = m.steps
+        if force or (self.every_diag and k % self.every_diag == 0):
+            if not self.rows or self.rows[-1]["step"] != k:
+                row = {"t": m.t, "step": k}
+                for p in self.probes:
+                    row.update(p.row(m))
+                self.rows.append(row)
+                if len(self.rows) % 50 == 0:
+                    output.write_csv(self.out / "diagnostics.csv", self.rows)
+        if self.mesh_series is not None and (force or k % self.every_mesh == 0):
+            if not self.mesh_series.entries or self.mesh_series.entries[-1][0] < m.t - 1e-15:
+                self.mesh_series.write(m.t, m.body.to_meshio())
+        if self.recorder is not None and (force or k % self.every_rerun == 0):
+            self.recorder.log(m, self.rows[-1] if self.rows else {})
+
+    def _finish(self, status, reason) -> dict:
+        m = self.model
+        summary = {"status": status, "reason": reason, "case": self.case["case.name"],
+                   "steps": m.steps, "t_end": m.t, "dt": self.dt,
+                   "wall_seconds": self.wall_before + (time.perf_counter() - self._t0),
+                   "cells": list(m.grid.cells)}
+        for p in self.probes:
+            try:
+                summary.update(p.summary(m, self.rows))
+            except Exception as e:  # a metric that cannot be formed must not lose the run
+                summary.setdefault("metric_errors", {})[p.name] = f"{type(e).__name__}: {e}"
+        if status != "completed":
+            # the final state may be bad (diverged) or partial: metrics describe the run so far
+            summary["max_divergence"] = summary.get("max_divergence", float("nan"))
+        output.write_csv(self.out / "diagnostics.csv", self.rows)
+        output.write_json(self.out / "summary.json", summary)
+        output.write_json(self.out / "manifest.json", self._manifest(status, output.now_iso()))
+        if self.recorder is not None:
+            self.recorder.close()
+        return summary
+
+
+def run(case: Case, out_dir, **kw) -> dict:
+    return Simulation(case, Path(out_dir), **kw).run()
+
+
+def resume_case(out_dir) -> Case:
+    out_dir = Path(out_dir)
+    path = out_dir / "case.toml"
+    if not path.exists():
+        raise RunDirError(f"{out_dir}: no case.toml to resume")
+    man = out_dir / "manifest.json"
+    base = None
+    if man.exists():
+        src = output.read_json(man).get("case_file")
+        base = Path(src).parent if src else None
+    return loads_case(path.read_text(), source=str(path), base_dir=base)

@@ -1,0 +1,47 @@
+"""Time-step stability estimates, checked before anything is allocated.
+
+* Advection (AB2 + QUICK, ``fluid.convection``): ``dt U / h <= 0.5`` with U the
+  initial velocity scale (amplitude + |background|).
+* Explicit IB/FE coupling: the structure's elastic waves travel at
+  ``c = sqrt((mu_s + lambda)/rho)`` (neutrally buoyant solid) and must not cross
+  more than a fraction of a grid cell per step: ``dt <= C_IB h / c``.
+  C_IB = 0.5 is the empirically safe value for the shipped cases with the
+  IB_4 kernel (cf. the ``dt < C h / c`` estimate in NUMERICS.md; measured limits
+  are reported in tests/validation/test_stability.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+from .io.case import Case, CaseError
+
+C_ADVECTION = 0.5
+C_IB = 0.5
+
+
+def estimate(case: Case) -> tuple[float, str]:
+    """(largest stable dt, what limits it)."""
+    h = min(L / n for L, n in zip(case["grid.length"], case["grid.cells"]))
+    limits = []
+    U = case["fluid.amplitude"] if case["fluid.initial"] != "rest" else 0.0
+    if case["fluid.background_velocity"]:
+        U += math.sqrt(sum(v * v for v in case["fluid.background_velocity"]))
+    if U > 0:
+        limits.append((C_ADVECTION * h / U, f"advection (U = {U:.3g} m/s, h = {h:.3g} m)"))
+    if case.has_body:
+        mu = case["material.shear_modulus"]
+        lam = case.get("material.bulk_modulus", 2.0 * mu)
+        c = math.sqrt((mu + lam) / case["fluid.density"])
+        limits.append((C_IB * h / c, f"elastic waves (c = sqrt((mu+lambda)/rho) = {c:.3g} m/s, h = {h:.3g} m)"))
+    if not limits:
+        return math.inf, "nothing"
+    return min(limits)
+
+
+def check_time_step(case: Case) -> None:
+    dt_max, why = estimate(case)
+    if case["time.dt"] > dt_max and not case["time.allow_unstable_dt"]:
+        raise CaseError([f"{case.source}: [time] dt: {case['time.dt']:.4g} s exceeds the stability "
+                         f"estimate {dt_max:.4g} s set by {why}; lower it or set "
+                         "time.allow_unstable_dt = true"])
