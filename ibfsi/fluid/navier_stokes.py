@@ -10,11 +10,15 @@ Minion 2001 for the projection; Kim & Moin 1985 for CN/AB2):
     D u^{n+1} = 0,
 
 Crank-Nicolson viscosity, Adams-Bashforth-2 convection ``N = div(u u)`` with
-QUICK fluxes (``convection.py``; the first step uses forward Euler for N), and
+QUICK fluxes (``convection.py``), and
 the exact discrete projection solved in Fourier space (``fourier.py``), so
 ``|D u^{n+1}|`` is round-off.  One forward and one inverse real FFT per
 velocity component per step.  ``f`` is a force density (N/m^3), e.g. the
 spread immersed-boundary force evaluated at ``t^{n+1/2}``.
+
+Start-up (no N^{n-1} yet): an explicit-midpoint step, ``N^{n+1/2} = N(u^{n+1/2})``
+with ``u^{n+1/2}`` from a half step with ``N(u^n)``; forward Euler would
+amplify every advected mode by ``1 + (k u dt)^2/2`` in that first step.
 """
 
 from __future__ import annotations
@@ -81,10 +85,17 @@ class NavierStokes:
 
         g = self.grid
         t0 = time.perf_counter()
-        c_new, c_old = (1.5, 0.5) if state.has_n_old else (1.0, 0.0)
-        ops.explicit_rhs(state.u, state.n_old, self._zero_f if f is None else f, self._s,
-                         g.cells, g.dim, self.inv_h, self.rho, self.rho / dt, self.mu,
-                         c_new, c_old)
+        f = self._zero_f if f is None else f
+        if not state.has_n_old:  # midpoint start-up; stores N(u^n) for the next AB2 step
+            ops.explicit_rhs(state.u, state.u, state.n_old, f, self._s, g.cells, g.dim,
+                             self.inv_h, self.rho, 2 * self.rho / dt, self.mu, 1.0, 0.0, True)
+            sh, _ = self.fourier.stokes_solve(self.fourier.forward(self._s), 2 * self.rho / dt, self.mu)
+            u_half = self.fourier.inverse(sh).astype(self.dtype, copy=False)
+            ops.explicit_rhs(state.u, u_half, state.n_old, f, self._s, g.cells, g.dim,
+                             self.inv_h, self.rho, self.rho / dt, self.mu, 1.0, 0.0, False)
+        else:
+            ops.explicit_rhs(state.u, state.u, state.n_old, f, self._s, g.cells, g.dim,
+                             self.inv_h, self.rho, self.rho / dt, self.mu, 1.5, 0.5, True)
         state.has_n_old = True
         t1 = time.perf_counter()
         sh = self.fourier.forward(self._s)

@@ -8,30 +8,31 @@ from .convection import convection_at, laplacian_at, _wrap
 
 
 @ti.kernel
-def explicit_rhs(u: ti.types.ndarray(), n_old: ti.types.ndarray(), f: ti.types.ndarray(),
-                 s: ti.types.ndarray(), shape: ti.template(), d: ti.template(),
-                 inv_h: ti.types.vector(3, float), rho: float, rho_over_dt: float, mu: float,
-                 c_new: float, c_old: float):
-    """s_a = (rho/dt) u_a + mu/2 L u_a - rho (c_new N_a^n - c_old N_a^{n-1}) + f_a;
-    then N^{n-1} <- N^n.  (AB2: c_new = 3/2, c_old = 1/2; first step 1, 0.)"""
+def explicit_rhs(u: ti.types.ndarray(), uc: ti.types.ndarray(), n_old: ti.types.ndarray(),
+                 f: ti.types.ndarray(), s: ti.types.ndarray(), shape: ti.template(),
+                 d: ti.template(), inv_h: ti.template(), rho: float, rho_over_dt: float,
+                 mu: float, c_new: float, c_old: float, store: ti.template()):
+    """s_a = (rho/dt) u_a + mu/2 L u_a - rho (c_new N_a(uc) - c_old N_a^{n-1}) + f_a;
+    then, if ``store``, N^{n-1} <- N(uc).  (AB2: uc = u, c_new = 3/2, c_old = 1/2.)"""
     n = ti.Vector(shape, ti.i32)
-    ih = ti.Vector([inv_h[b] for b in ti.static(range(d))])
+    ih = ti.Vector([inv_h[b] for b in ti.static(range(d))], dt=float)
     ih2 = ih * ih
     for a in ti.static(range(d)):
         for I in ti.grouped(ti.ndrange(*shape)):
-            N = convection_at(u, a, I, n, ih, d)
+            N = convection_at(uc, a, I, n, ih, d)
             lap = laplacian_at(u, a, I, n, ih2, d)
             s[a, I] = (rho_over_dt * u[a, I] + 0.5 * mu * lap
                        - rho * (c_new * N - c_old * n_old[a, I]) + f[a, I])
-            n_old[a, I] = N
+            if ti.static(store):
+                n_old[a, I] = N
 
 
 @ti.kernel
 def convection(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.template(),
-               d: ti.template(), inv_h: ti.types.vector(3, float)):
+               d: ti.template(), inv_h: ti.template()):
     """out_a = N_a(u) = div(u u_a) with QUICK fluxes (see convection.py)."""
     n = ti.Vector(shape, ti.i32)
-    ih = ti.Vector([inv_h[b] for b in ti.static(range(d))])
+    ih = ti.Vector([inv_h[b] for b in ti.static(range(d))], dt=float)
     for a in ti.static(range(d)):
         for I in ti.grouped(ti.ndrange(*shape)):
             out[a, I] = convection_at(u, a, I, n, ih, d)
@@ -39,7 +40,7 @@ def convection(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.templat
 
 @ti.kernel
 def divergence(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.template(),
-               d: ti.template(), inv_h: ti.types.vector(3, float)):
+               d: ti.template(), inv_h: ti.template()):
     """(div u)(I) = sum_a (u_a[I + e_a] - u_a[I]) / h_a at cell centres."""
     n = ti.Vector(shape, ti.i32)
     for I in ti.grouped(ti.ndrange(*shape)):
@@ -50,7 +51,6 @@ def divergence(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.templat
         out[I] = acc
 
 
-def pad3(v) -> np.ndarray:
-    out = np.ones(3)
-    out[: len(v)] = v
-    return out
+def pad3(v) -> tuple:
+    """Per-axis constants as a hashable tuple (a compile-time kernel constant)."""
+    return tuple(float(x) for x in v) + (1.0,) * (3 - len(v))

@@ -1,0 +1,203 @@
+"""Muscle activation: time profiles and travelling activation waves (pure NumPy).
+
+Active fibre tension on muscle elements (Hoover et al., PNAS 2021: a
+circumferential stress along the subumbrellar margin, magnitude proportional
+to the bell stiffness, applied as a bidirectional wave from one pacemaker):
+
+    T_e(t) = T_max * sum_k a(t - k P - t_on(theta_e))   (muscle elements; 0 elsewhere)
+
+with ``a`` a time profile (:func:`pulse` or :func:`step`), ``P`` the cycle
+period, ``k = 0 .. cycles-1`` and ``t_on`` the local onset (:func:`activation_time`):
+
+* ``uniform``:       ``t_on = 0`` everywhere;
+* ``bidirectional``: ``t_on = tau |wrap(theta - theta_p)| / pi`` with wrap to
+  (-pi, pi] — two waves leave the pacemaker at ``theta_p`` and meet on the
+  far side at ``t = tau`` (the passage time; activation wave speed
+  ``c_a = r pi / tau``);
+* ``sector``:        ``t_on = 0`` within ``|wrap(theta - theta_p)| <= sector_fraction * pi``
+  (so the sector covers ``sector_fraction`` of the circle; the paper's
+  wave-speed test uses 1/8 of the margin) and never (``+inf``) outside.
+
+2D bell section: with per-element ``arc_fraction`` (0 at the +x margin, 1 at
+the -x margin) the bidirectional wave runs along the arc,
+``t_on = tau * arc distance from the pacemaker margin`` (``theta_p = 0``:
+``tau * u``; ``theta_p = pi``: ``tau * (1 - u)``), so the pacemaker margin
+fires at 0 and the other at ``tau``.  ``sector`` in 2D uses ``theta`` (0 / pi
+per half): the whole pacemaker-side muscle band.
+
+Defaults (our choices, the paper's SI values are not available here):
+``passage_time = 10**-0.4 s`` (the paper's Fig. 1 run, near the material wave
+speed of the nu_ref bell), ``rise = hold = release = 0.1 s`` (so the far-side
+tension has abated ~0.75 s after onset, as in Fig. 1K for that run),
+``period = 2 s`` (the paper's repeated-cycle study), ``cycles = 1``,
+``t_max = 100 Pa`` (T / nu_ref = 1; cases should scale it with nu as the paper does).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import inf, pi
+
+import numpy as np
+
+PATTERNS = ("uniform", "bidirectional", "sector")
+
+
+def smoothstep(x):
+    """C1 ramp ``3x^2 - 2x^3`` on [0, 1], 0 below, 1 above."""
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def _ramp(t, duration):
+    t = np.asarray(t, dtype=float)
+    if duration > 0:
+        with np.errstate(invalid="ignore"):
+            return smoothstep(t / duration)
+    return (t >= 0).astype(float)
+
+
+def pulse(t, rise: float, hold: float, release: float):
+    """Smooth pulse: 0 for t < 0, C1 rise 0 -> 1 over ``rise``, 1 for ``hold``,
+    C1 release 1 -> 0 over ``release``, then 0 (zero-length phases jump)."""
+    t = np.asarray(t, dtype=float)
+    t1 = rise + hold
+    down = 1.0 - _ramp(t - t1, release) if release > 0 else (t < t1).astype(float)
+    return _ramp(t, rise) * down
+
+
+def step(t, rise: float):
+    """Sustained activation: 0 for t < 0, C1 rise 0 -> 1 over ``rise``, then 1."""
+    return _ramp(t, rise)
+
+
+def wrap_angle(x):
+    """Wrap angles to (-pi, pi]."""
+    return pi - np.mod(pi - np.asarray(x, dtype=float), 2 * pi)
+
+
+def activation_time(theta, pattern: str = "bidirectional", passage_time: float = 10**-0.4,
+                    pacemaker_angle: float = 0.0, sector_fraction: float = 1 / 8,
+                    arc_fraction=None) -> np.ndarray:
+    """Onset time ``t_on`` of each element (see the module docstring); ``+inf`` = never."""
+    theta = np.asarray(theta, dtype=float)
+    if pattern == "uniform":
+        return np.zeros_like(theta)
+    if pattern == "bidirectional":
+        if arc_fraction is not None:
+            u = np.asarray(arc_fraction, dtype=float)
+            p = abs(float(wrap_angle(pacemaker_angle)))
+            if p < 1e-9:
+                return passage_time * u
+            if abs(p - pi) < 1e-9:
+                return passage_time * (1.0 - u)
+            raise ValueError("activation: on the 2D section pacemaker_angle must be 0 or pi")
+        return passage_time * np.abs(wrap_angle(theta - pacemaker_angle)) / pi
+    if pattern == "sector":
+        inside = np.abs(wrap_angle(theta - pacemaker_angle)) <= sector_fraction * pi * (1 + 1e-12)
+        return np.where(inside, 0.0, inf)
+    raise ValueError(f"activation.pattern: {pattern!r} is not one of {', '.join(PATTERNS)}")
+
+
+@dataclass(frozen=True)
+class Activation:
+    """Active-tension schedule ``T(t, element)``; see the module docstring.
+
+    ``sustained=True`` uses :func:`step` (rise, then hold forever; one cycle
+    only) instead of :func:`pulse`.  ``cycles=None`` repeats indefinitely
+    every ``period``.  Successive pulses of one element must not overlap:
+    ``rise + hold + release <= period``.
+    """
+
+    pattern: str = "bidirectional"
+    t_max: float = 100.0
+    passage_time: float = 10**-0.4
+    pacemaker_angle: float = 0.0
+    rise: float = 0.1
+    hold: float = 0.1
+    release: float = 0.1
+    period: float | None = 2.0
+    cycles: int | None = 1
+    sector_fraction: float = 1 / 8
+    sustained: bool = False
+
+    def __post_init__(self):
+        if self.pattern not in PATTERNS:
+            raise ValueError(f"activation.pattern: {self.pattern!r} is not one of {', '.join(PATTERNS)}")
+        if min(self.rise, self.hold, self.release) < 0 or self.passage_time < 0:
+            raise ValueError("activation: rise, hold, release and passage_time must be >= 0")
+        if not 0 < self.sector_fraction <= 1:
+            raise ValueError("activation.sector_fraction: must be in (0, 1]")
+        if self.cycles is not None and int(self.cycles) < 1:
+            raise ValueError("activation.cycles: must be >= 1 (or None for unlimited)")
+        if self.repeats:
+            if self.sustained:
+                raise ValueError("activation: a sustained activation cannot repeat (cycles must be 1)")
+            if self.period is None or self.period <= 0:
+                raise ValueError("activation.period: must be > 0 when cycles != 1")
+            if self.duration > self.period:
+                raise ValueError("activation: rise + hold + release exceeds the period")
+
+    @property
+    def repeats(self) -> bool:
+        return self.cycles is None or int(self.cycles) > 1
+
+    @property
+    def duration(self) -> float:
+        """Length of one local pulse (inf when sustained)."""
+        return inf if self.sustained else self.rise + self.hold + self.release
+
+    def far_side_time(self) -> float:
+        """When the (first) activation wave reaches the far side: tau for
+        ``bidirectional``, 0 for ``uniform``, inf for ``sector`` (never)."""
+        return {"uniform": 0.0, "bidirectional": float(self.passage_time), "sector": inf}[self.pattern]
+
+    def end_time(self) -> float:
+        """Time after which no element is active any more (inf if never ends)."""
+        if self.sustained or self.cycles is None:
+            return inf
+        last_onset = 0.0 if self.pattern == "sector" else self.far_side_time()
+        return (int(self.cycles) - 1) * (self.period or 0.0) + last_onset + self.duration
+
+    def onset(self, theta, arc_fraction=None) -> np.ndarray:
+        return activation_time(theta, self.pattern, self.passage_time, self.pacemaker_angle,
+                               self.sector_fraction, arc_fraction)
+
+    def profile(self, t_local):
+        if self.sustained:
+            return step(t_local, self.rise)
+        return pulse(t_local, self.rise, self.hold, self.release)
+
+    def level(self, t: float, t_on) -> np.ndarray:
+        """Activation level a in [0, 1] at time t for elements with onset t_on."""
+        tl = float(t) - np.asarray(t_on, dtype=float)
+        if self.repeats:
+            with np.errstate(invalid="ignore"):
+                k = np.floor(tl / self.period)
+            k = np.maximum(k, 0.0) if self.cycles is None else np.clip(k, 0.0, int(self.cycles) - 1)
+            k = np.where(np.isfinite(k), k, 0.0)
+            tl = tl - k * self.period
+        return self.profile(tl)
+
+    def tension(self, t: float, theta, muscle_mask, arc_fraction=None) -> np.ndarray:
+        """(n_el,) fibre tension [Pa]: ``T_max a(t - t_on)`` on muscle elements, 0 elsewhere."""
+        t_on = self.onset(theta, arc_fraction)
+        return self.t_max * self.level(t, t_on) * np.asarray(muscle_mask, dtype=bool)
+
+    def bind(self, geometry) -> "BoundActivation":
+        """Precompute onsets for a body (a :class:`~ibfsi.bodies.geometry.BodyGeometry`;
+        its ``arc_fraction`` is used when present, i.e. for the 2D bell section)."""
+        t_on = self.onset(geometry.theta, geometry.arc_fraction)
+        return BoundActivation(self, t_on, np.asarray(geometry.muscle, dtype=bool))
+
+
+@dataclass(frozen=True)
+class BoundActivation:
+    """An :class:`Activation` with the onsets of one body precomputed: ``T = bound(t)``."""
+
+    activation: Activation
+    t_on: np.ndarray
+    muscle: np.ndarray
+
+    def __call__(self, t: float) -> np.ndarray:
+        return self.activation.t_max * self.activation.level(t, self.t_on) * self.muscle

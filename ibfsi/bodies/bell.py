@@ -1,0 +1,432 @@
+"""Axisymmetric oblate jellyfish bell: profile, 3D tetrahedral mesh, exact volume.
+
+Geometry (Hoover et al., PNAS 2021 use a hemi-ellipsoidal bell of diameter
+4 cm; their supplementary geometry is not available here, so the numbers
+below marked *our choice* are ours, not the paper's):
+
+* Outer (exumbrellar) surface: the hemi-ellipsoid
+  ``rho = R sin(phi)``, ``z = H cos(phi)``, ``phi in [0, pi/2]``
+  (``phi`` the parametric polar angle, 0 at the apex, pi/2 at the margin),
+  ``rho`` the distance from the bell axis, ``z`` the height above the margin
+  plane.  ``R = radius`` (margin radius, 0.02 m in the paper) and
+  ``H = height``; default ``H = 0.6 R`` (*our choice*: an oblate,
+  Aurelia-like bell with fineness ratio H / 2R = 0.3).
+* ``sigma in [0, 1]``: outer arc length from the apex divided by the
+  apex-to-margin arc length ``S``.
+* Wall thickness measured along the inward normal ``n`` of the outer surface,
+  tapering from the apex to the margin (profile and values *our choice*):
+  ``t(sigma) = t_m + (t_a - t_m) cos(pi sigma / 2)`` — zero slope at the apex
+  so the inner surface is smooth on the axis; defaults ``t_a = 0.25 R``
+  (5 mm) and ``t_m = 0.10 R`` (2 mm: 3.2 cells at dx = R/32, 6.8 cells at
+  the paper's finest dx = 30 cm / 1024).
+* A point of the wall: ``X(sigma, xi) = P(phi(sigma)) - xi t(sigma) n(phi(sigma))``
+  with ``xi in [0, 1]`` from the outer (0) to the inner, subumbrellar (1)
+  surface.  At the margin the normal is horizontal, so the margin is a flat
+  annulus ``R - t_m <= rho <= R`` in the plane ``z = 0``.
+* Muscle band (*our choice* of extent, after the paper's "coronally oriented,
+  subumbrellar musculature" along the margin): the subumbrellar half of the
+  wall (``xi >= 1/2``) within ``muscle_fraction`` (default 0.25) of the outer
+  arc length from the margin (``sigma >= 1 - muscle_fraction``).  Fibres
+  ``f0 = e_theta`` (circumferential) at each element centroid.
+
+Mesh: a triangulated outer surface — apex node, then rings at fixed
+``sigma`` (a ring boundary exactly at the muscle edge), ``n_k`` nodes per
+ring (a multiple of 4, node 0 at azimuth 0), neighbouring rings zipped by
+shortest diagonals, a fan of triangles around the apex (the "cap") — extruded
+through ``n_layers`` (even) layers of constant ``xi`` into prisms, each cut
+into 3 positively oriented tetrahedra with conforming diagonals.  Node
+spacing along rings, along meridians (on every layer) and through the
+thickness is <= ``h``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import ceil, pi
+
+import numpy as np
+from scipy import integrate, optimize, special
+
+from .geometry import (BodyGeometry, azimuth, e_theta, edge_lengths, element_centroids,
+                       orient_positive, simplex_volumes, split_prisms)
+
+DEFAULT_RADIUS = 0.02
+HEIGHT_RATIO = 0.6            # H / R, our choice
+APEX_THICKNESS_RATIO = 0.25   # t_a / R, our choice
+MARGIN_THICKNESS_RATIO = 0.10  # t_m / R, our choice
+MUSCLE_FRACTION = 0.25        # of the apex-to-margin arc, from the margin; our choice
+
+
+@dataclass(frozen=True)
+class BellProfile:
+    """Meridional profile of the bell wall in (rho, z) (see the module docstring)."""
+
+    radius: float = DEFAULT_RADIUS
+    height: float = HEIGHT_RATIO * DEFAULT_RADIUS
+    apex_thickness: float = APEX_THICKNESS_RATIO * DEFAULT_RADIUS
+    margin_thickness: float = MARGIN_THICKNESS_RATIO * DEFAULT_RADIUS
+
+    def __post_init__(self):
+        R, H, ta, tm = self.radius, self.height, self.apex_thickness, self.margin_thickness
+        if min(R, H, ta, tm) <= 0:
+            raise ValueError("bell: radius, height and thicknesses must be positive")
+        if ta >= H or tm >= R:
+            raise ValueError("bell: apex_thickness must be < height and margin_thickness < radius")
+        # fine table for sigma(phi) by the trapezoid rule (the exact-volume
+        # route uses the incomplete elliptic integral instead)
+        phi = np.linspace(0.0, pi / 2, 8193)
+        speed = np.sqrt((R * np.cos(phi)) ** 2 + (H * np.sin(phi)) ** 2)
+        s = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(phi))])
+        object.__setattr__(self, "_phi_table", phi)
+        object.__setattr__(self, "_s_table", s)
+        # the wall map (sigma, xi) -> (rho, z) must be one-to-one
+        sig = np.linspace(0.0, 1.0, 2001)
+        for xi in (0.0, 0.5, 1.0):
+            d_sig = self.d_dsigma(sig, xi)
+            d_xi = -self.thickness(sig)[:, None] * self.normal(sig)
+            jac = d_sig[:, 0] * d_xi[:, 1] - d_sig[:, 1] * d_xi[:, 0]
+            if np.any(jac >= 0):  # (rho, z) frame: d/dsigma x d/dxi < 0 everywhere if valid
+                raise ValueError("bell: wall too thick for the curvature (inner surface folds)")
+
+    @property
+    def arc_length(self) -> float:
+        """Outer apex-to-margin arc length S [m]."""
+        return float(self._s_table[-1])
+
+    def phi_of_sigma(self, sigma) -> np.ndarray:
+        return np.interp(np.asarray(sigma, dtype=float) * self.arc_length, self._s_table, self._phi_table)
+
+    def thickness(self, sigma) -> np.ndarray:
+        sigma = np.asarray(sigma, dtype=float)
+        ta, tm = self.apex_thickness, self.margin_thickness
+        return tm + (ta - tm) * np.cos(0.5 * pi * sigma)
+
+    def dthickness(self, sigma) -> np.ndarray:
+        sigma = np.asarray(sigma, dtype=float)
+        return -(self.apex_thickness - self.margin_thickness) * 0.5 * pi * np.sin(0.5 * pi * sigma)
+
+    def normal(self, sigma) -> np.ndarray:
+        """(n, 2) outward unit normal (rho, z) of the outer surface."""
+        phi = self.phi_of_sigma(sigma)
+        n = np.stack([self.height * np.sin(phi), self.radius * np.cos(phi)], axis=-1)
+        return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+    def point(self, sigma, xi) -> np.ndarray:
+        """(n, 2) wall point (rho, z) at outer-arc fraction sigma and depth xi."""
+        sigma = np.atleast_1d(np.asarray(sigma, dtype=float))
+        xi = np.broadcast_to(np.asarray(xi, dtype=float), sigma.shape)
+        phi = self.phi_of_sigma(sigma)
+        p = np.stack([self.radius * np.sin(phi), self.height * np.cos(phi)], axis=-1)
+        p = p - (xi * self.thickness(sigma))[:, None] * self.normal(sigma)
+        p[sigma <= 0.0, 0] = 0.0     # exactly on the axis
+        p[sigma >= 1.0, 1] = 0.0     # exactly in the margin plane
+        return p
+
+    def d_dsigma(self, sigma, xi) -> np.ndarray:
+        """(n, 2) derivative dX/dsigma of the wall point at fixed xi (analytic)."""
+        sigma = np.atleast_1d(np.asarray(sigma, dtype=float))
+        xi = np.broadcast_to(np.asarray(xi, dtype=float), sigma.shape)
+        R, H = self.radius, self.height
+        phi = self.phi_of_sigma(sigma)
+        c, s = np.cos(phi), np.sin(phi)
+        speed = np.sqrt((R * c) ** 2 + (H * s) ** 2)
+        dphi = self.arc_length / speed                   # dphi/dsigma
+        a, b, da, db = H * s, R * c, H * c, -R * s       # n ~ (a, b)
+        m = np.sqrt(a * a + b * b)
+        dm = (a * da + b * db) / m
+        n = np.stack([a / m, b / m], axis=-1)
+        dn = np.stack([(da * m - a * dm) / m**2, (db * m - b * dm) / m**2], axis=-1)
+        dP = np.stack([R * c, -H * s], axis=-1)
+        t, dt = self.thickness(sigma), self.dthickness(sigma)
+        return (dP - xi[:, None] * t[:, None] * dn) * dphi[:, None] - (xi * dt)[:, None] * n
+
+
+def _meridional_nodes(profile: BellProfile, h: float, muscle_fraction: float,
+                      n_layers: int) -> np.ndarray:
+    """Ascending sigma nodes (0 ... 1) with a node at 1 - muscle_fraction and the
+    wall spacing between neighbouring nodes <= h on every layer."""
+    S = profile.arc_length
+    breaks = [0.0, 1.0]
+    if 0.0 < muscle_fraction < 1.0:
+        breaks = [0.0, 1.0 - muscle_fraction, 1.0]
+    xis = np.linspace(0.0, 1.0, n_layers + 1)
+    factor = 1.0
+    for _ in range(50):
+        sig = [np.array([0.0])]
+        for a, b in zip(breaks[:-1], breaks[1:]):
+            n = max(1, ceil(factor * (b - a) * S / h - 1e-9))
+            sig.append(np.linspace(a, b, n + 1)[1:])
+        sig = np.concatenate(sig)
+        worst = max(np.linalg.norm(np.diff(profile.point(sig, xi), axis=0), axis=1).max() for xi in xis)
+        if worst <= h * (1 + 1e-12):
+            return sig
+        factor *= 1.05 * worst / h
+    raise RuntimeError("bell: could not meet the meridional spacing")
+
+
+def _layers(apex_thickness: float, h: float) -> int:
+    """Even number of through-thickness layers with spacing <= h (at least 2)."""
+    return max(2, 2 * ceil(apex_thickness / (2 * h) - 1e-9))
+
+
+def _ring_count(rho: float, h: float) -> int:
+    """Nodes on a ring of radius rho: a multiple of 4 (nodes at 0, pi/2, pi, 3pi/2), spacing <= h."""
+    return max(8, 4 * ceil(2 * pi * rho / (4 * h) - 1e-9))
+
+
+def _zip_rings(ia: np.ndarray, ib: np.ndarray, pa: np.ndarray, pb: np.ndarray) -> list:
+    """Triangulate the strip between two closed rings (node ids ia, ib; positions
+    pa, pb in ascending azimuth from 0), advancing along the shorter diagonal."""
+    na, nb = len(ia), len(ib)
+    tris = []
+    i = j = 0
+    while i < na or j < nb:
+        if i == na:
+            adv_a = False
+        elif j == nb:
+            adv_a = True
+        else:
+            da = np.sum((pa[(i + 1) % na] - pb[j % nb]) ** 2)
+            db = np.sum((pa[i % na] - pb[(j + 1) % nb]) ** 2)
+            adv_a = da <= db
+        if adv_a:
+            tris.append((ia[i % na], ia[(i + 1) % na], ib[j % nb]))
+            i += 1
+        else:
+            tris.append((ia[i % na], ib[(j + 1) % nb], ib[j % nb]))
+            j += 1
+    return tris
+
+
+def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
+            apex_thickness: float | None = None, margin_thickness: float | None = None,
+            muscle_fraction: float = MUSCLE_FRACTION, h: float | None = None,
+            center=(0.0, 0.0, 0.0), max_edge_ratio: float = 1.5) -> BodyGeometry:
+    """Tetrahedral mesh of the 3D bell, axis along +z (margin toward apex).
+
+    Parameters default to ``height = 0.6 R``, ``apex_thickness = 0.25 R``,
+    ``margin_thickness = 0.10 R``, ``muscle_fraction = 0.25``,
+    ``h = R / 16`` (all our choices; see the module docstring).  ``center``
+    is the centre of the margin circle: the bell occupies
+    ``center_z <= z <= center_z + height``.
+
+    Node spacing along meridians, along rings and through the thickness is
+    <= ``h``; where the surface diagonals and the through-thickness spacing
+    are both close to ``h`` (near the apex) the tetrahedra's face diagonals
+    would reach ``sqrt(3) h``, so the in-surface spacing is tightened (in 5 %
+    steps) until every edge is <= ``max_edge_ratio * h``.
+
+    Returns a :class:`BodyGeometry` with ``theta = atan2(y, x)`` of each
+    element centroid about the axis, ``fibres = e_theta``, ``margin_nodes`` =
+    the mid-thickness margin ring (``xi = 1/2``, radius ``R - t_m/2``,
+    ``z = 0``; ``"all"``: every margin node, all layers), ``apex`` = the outer
+    apex node, and ``element_data`` with ``sigma`` and ``xi`` of each element
+    (mean over its vertices).
+    """
+    R = float(radius)
+    height = HEIGHT_RATIO * R if height is None else float(height)
+    apex_thickness = APEX_THICKNESS_RATIO * R if apex_thickness is None else float(apex_thickness)
+    margin_thickness = MARGIN_THICKNESS_RATIO * R if margin_thickness is None else float(margin_thickness)
+    h = R / 16 if h is None else float(h)
+    if h <= 0:
+        raise ValueError("bell_3d: h must be positive")
+    if not 0.0 <= muscle_fraction <= 1.0:
+        raise ValueError("bell_3d: muscle_fraction must be in [0, 1]")
+    center = np.asarray(center, dtype=float)
+    if center.shape != (3,):
+        raise ValueError("bell_3d: center must have 3 entries")
+    prof = BellProfile(R, height, apex_thickness, margin_thickness)
+    n_layers = _layers(apex_thickness, h)
+
+    h_surf = h
+    for _ in range(20):
+        geom = _bell_mesh(prof, h_surf, n_layers, muscle_fraction, center)
+        if geom.info["max_edge"] <= max_edge_ratio * h:
+            break
+        h_surf *= 0.95
+    else:
+        raise RuntimeError("bell_3d: could not meet max_edge_ratio")
+    geom.info.update({
+        "kind": "bell_3d", "radius": R, "height": height, "apex_thickness": apex_thickness,
+        "margin_thickness": margin_thickness, "muscle_fraction": muscle_fraction,
+        "h": h, "h_surface": h_surf, "center": tuple(center), "arc_length": prof.arc_length,
+        "margin_thickness_over_h": margin_thickness / h,
+    })
+    return geom
+
+
+def _bell_mesh(prof: BellProfile, h: float, n_layers: int, muscle_fraction: float,
+               center: np.ndarray) -> BodyGeometry:
+    """The bell mesh for in-surface spacing h and a given layer count."""
+    sig = _meridional_nodes(prof, h, muscle_fraction, n_layers)
+    n_rings = len(sig) - 1                                  # rings 1..n_rings (0 = apex)
+    rho_outer = prof.point(sig, 0.0)[:, 0]
+    counts = np.array([_ring_count(rho_outer[k], h) for k in range(1, n_rings + 1)])
+    counts = np.maximum.accumulate(counts)                  # never fewer nodes further out
+
+    # surface (layer-0) node table: sigma and azimuth of each surface node
+    surf_sigma = np.concatenate([[0.0]] + [np.full(n, sig[k + 1]) for k, n in enumerate(counts)])
+    surf_alpha = np.concatenate([[0.0]] + [2 * pi * np.arange(n) / n for n in counts])
+    ring_start = np.concatenate([[1], 1 + np.cumsum(counts)[:-1]])
+    n_surf = surf_sigma.size
+
+    def layer_xyz(xi, ids=slice(None)):
+        p = prof.point(surf_sigma[ids], xi)
+        al = surf_alpha[ids]
+        return np.stack([p[:, 0] * np.cos(al), p[:, 0] * np.sin(al), p[:, 1]], axis=1)
+
+    # surface triangulation; strip k lies between sigma[k] and sigma[k+1]
+    tris, strip = [], []
+    ring1 = np.arange(ring_start[0], ring_start[0] + counts[0])
+    for j in range(counts[0]):                              # apex fan (the cap)
+        tris.append((0, ring1[j], ring1[(j + 1) % counts[0]]))
+        strip.append(0)
+    for k in range(1, n_rings):
+        ia = np.arange(ring_start[k - 1], ring_start[k - 1] + counts[k - 1])
+        ib = np.arange(ring_start[k], ring_start[k] + counts[k])
+        t = _zip_rings(ia, ib, layer_xyz(0.0, ia), layer_xyz(0.0, ib))
+        tris += t
+        strip += [k] * len(t)
+    tris = np.array(tris, dtype=np.int64)
+    strip = np.array(strip, dtype=np.int64)
+
+    # nodes: layer l holds the surface nodes at xi = l / n_layers (l = 0 outer)
+    xis = np.arange(n_layers + 1) / n_layers
+    points = np.concatenate([layer_xyz(xi) for xi in xis]) + center
+
+    # prisms (one per surface triangle and layer) -> 3 tets each
+    layer = np.repeat(np.arange(n_layers), tris.shape[0])
+    base = np.tile(tris, (n_layers, 1)) + (layer * n_surf)[:, None]
+    tets, owner = split_prisms(np.concatenate([base, base + n_surf], axis=1))
+    tets = orient_positive(points, tets)
+
+    strip_t = np.tile(strip, n_layers)[owner]
+    layer_t = layer[owner]
+    if muscle_fraction > 0:
+        in_band = sig[strip_t] >= (1.0 - muscle_fraction) - 1e-12
+    else:
+        in_band = np.zeros(tets.shape[0], dtype=bool)
+    muscle = in_band & (layer_t >= n_layers // 2)
+
+    cent = element_centroids(points, tets)
+    theta = azimuth(cent, center[:2])
+    fibres = e_theta(theta, 3)
+    node_sigma = np.tile(surf_sigma, n_layers + 1)
+    node_xi = np.repeat(xis, n_surf)
+
+    nK = counts[-1]
+    margin_ring = ring_start[-1] + np.arange(nK)
+    margin_ids = (n_layers // 2) * n_surf + margin_ring
+    margin = {
+        "index": margin_ids,
+        "angle": 2 * pi * np.arange(nK) / nK,
+        "theta0": int(margin_ids[0]),
+        "thetapi": int(margin_ids[nK // 2]),
+        "all": (np.arange(n_layers + 1)[:, None] * n_surf + margin_ring[None, :]).ravel(),
+    }
+    vol = simplex_volumes(points, tets)
+    edges = edge_lengths(points, tets)
+    info = {
+        "n_nodes": points.shape[0], "n_elements": tets.shape[0],
+        "n_layers": n_layers, "n_rings": n_rings, "ring_counts": counts.tolist(),
+        "ring_sigma": sig.tolist(),
+        "volume": float(vol.sum()), "muscle_volume": float(vol[muscle].sum()),
+        "min_edge": float(edges.min()), "max_edge": float(edges.max()),
+    }
+    return BodyGeometry(points=points, cells=tets, fibres=fibres, muscle=muscle, theta=theta,
+                        margin_nodes=margin, axis=np.array([0.0, 0.0, 1.0]), apex=0, info=info,
+                        element_data={"sigma": node_sigma[tets].mean(axis=1),
+                                      "xi": node_xi[tets].mean(axis=1)})
+
+
+# --------------------------------------------------------------------------------------
+# Exact volumes by an independent route: Green's theorem on the meridional region,
+# parametrised by the elliptic angle phi (sigma(phi) from the incomplete elliptic
+# integral of the second kind), integrated with adaptive quadrature.
+# --------------------------------------------------------------------------------------
+
+def _wall_phi(R, H, ta, tm, phi, xi):
+    """(rho, z, drho/dphi, dz/dphi) of the wall curve at depth xi, as functions of phi."""
+    m_ell = 1.0 - (H / R) ** 2
+    S = R * special.ellipeinc(pi / 2, m_ell)
+    sigma = R * special.ellipeinc(phi, m_ell) / S
+    dsigma = np.sqrt((R * np.cos(phi)) ** 2 + (H * np.sin(phi)) ** 2) / S
+    t = tm + (ta - tm) * np.cos(0.5 * pi * sigma)
+    dt = -(ta - tm) * 0.5 * pi * np.sin(0.5 * pi * sigma) * dsigma
+    a, b = H * np.sin(phi), R * np.cos(phi)
+    da, db = H * np.cos(phi), -R * np.sin(phi)
+    m = np.hypot(a, b)
+    dm = (a * da + b * db) / m
+    nr, nz = a / m, b / m
+    dnr, dnz = (da * m - a * dm) / m**2, (db * m - b * dm) / m**2
+    rho = R * np.sin(phi) - xi * t * nr
+    z = H * np.cos(phi) - xi * t * nz
+    drho = R * np.cos(phi) - xi * (dt * nr + t * dnr)
+    dz = -H * np.sin(phi) - xi * (dt * nz + t * dnz)
+    return rho, z, drho, dz
+
+
+def _phi_of_sigma_exact(R, H, sigma):
+    m_ell = 1.0 - (H / R) ** 2
+    S = R * special.ellipeinc(pi / 2, m_ell)
+    if sigma <= 0.0:
+        return 0.0
+    if sigma >= 1.0:
+        return pi / 2
+    return optimize.brentq(lambda p: R * special.ellipeinc(p, m_ell) / S - sigma, 0.0, pi / 2, xtol=1e-15)
+
+
+def _meridional_integral(power: int, radius, height, apex_thickness, margin_thickness,
+                         sigma0, sigma1, xi0, xi1) -> float:
+    """``oint rho^power / power dz`` around the region sigma0..sigma1, xi0..xi1
+    of the meridional half-plane (positive: counter-clockwise), i.e. the
+    area (power 1) or ``int rho dA`` (power 2) of the region."""
+    R, H, ta, tm = radius, height, apex_thickness, margin_thickness
+    p0, p1 = _phi_of_sigma_exact(R, H, sigma0), _phi_of_sigma_exact(R, H, sigma1)
+
+    def along(xi):  # int over the curve xi = const from phi0 to phi1
+        def f(p):
+            r, _, _, dz = _wall_phi(R, H, ta, tm, p, xi)
+            return r**power / power * dz
+        return integrate.quad(f, p0, p1, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+
+    def across(phi):  # int over the straight normal segment at phi, xi0 -> xi1 (rho, z linear in xi)
+        r1, z1, _, _ = _wall_phi(R, H, ta, tm, phi, 1.0)
+        r0, z0, _, _ = _wall_phi(R, H, ta, tm, phi, 0.0)
+        g = lambda xi: (r0 + xi * (r1 - r0)) ** power / power * (z1 - z0)
+        return integrate.quad(g, xi0, xi1, epsabs=0.0, epsrel=1e-13)[0]
+
+    # boundary loop: xi0 (phi0->phi1), normal at phi1 (xi0->xi1), xi1 (phi1->phi0), normal at phi0 (xi1->xi0)
+    total = along(xi0) + across(p1) - along(xi1) - across(p0)
+    return abs(total)
+
+
+def shell_volume_analytic(radius: float = DEFAULT_RADIUS, height: float | None = None,
+                          apex_thickness: float | None = None, margin_thickness: float | None = None,
+                          sigma_range=(0.0, 1.0), xi_range=(0.0, 1.0)) -> float:
+    """Exact volume of the bell wall (or of a band of it) by Pappus / Green.
+
+    ``V = 2 pi int rho dA = pi oint rho^2 dz`` around the meridional region
+    ``sigma_range x xi_range`` (whole wall by default; the muscle band is
+    ``sigma_range=(1 - f, 1), xi_range=(0.5, 1)``).  The curves are
+    parametrised by the elliptic angle with ``sigma(phi)`` from
+    ``scipy.special.ellipeinc`` and integrated by ``scipy.integrate.quad`` —
+    independent of the mesh generator's tables and nodes.
+    """
+    R = float(radius)
+    H = HEIGHT_RATIO * R if height is None else float(height)
+    ta = APEX_THICKNESS_RATIO * R if apex_thickness is None else float(apex_thickness)
+    tm = MARGIN_THICKNESS_RATIO * R if margin_thickness is None else float(margin_thickness)
+    return 2 * pi * _meridional_integral(2, R, H, ta, tm, *sigma_range, *xi_range)
+
+
+def meridional_area_analytic(radius: float = DEFAULT_RADIUS, height: float | None = None,
+                             apex_thickness: float | None = None, margin_thickness: float | None = None,
+                             sigma_range=(0.0, 1.0), xi_range=(0.0, 1.0)) -> float:
+    """Exact area of one meridional half of the wall, ``oint rho dz`` (see
+    :func:`shell_volume_analytic`); the 2D bell section has twice this area."""
+    R = float(radius)
+    H = HEIGHT_RATIO * R if height is None else float(height)
+    ta = APEX_THICKNESS_RATIO * R if apex_thickness is None else float(apex_thickness)
+    tm = MARGIN_THICKNESS_RATIO * R if margin_thickness is None else float(margin_thickness)
+    return _meridional_integral(1, R, H, ta, tm, *sigma_range, *xi_range)

@@ -1,0 +1,128 @@
+"""Nodal elastic forces of a P1 mesh: passive neo-Hookean plus active fibre stress.
+
+The internal force on node ``a`` is minus the gradient of the discrete energy
+``E(x) = sum_e V_e [W(F_e) + T_e/2 (|F_e f0_e|^2 - |f0_e|^2)]``:
+
+    f_a = -dE/dx_a = - sum_{e ∋ a} V_e P(F_e) grad N_a^e,     P = P_passive + T (F f0) (x) f0
+
+(Bonet & Wood, "Nonlinear continuum mechanics for FE analysis", 2nd ed., eq. 9.15b with
+constant-strain elements; Griffith & Luo 2017, IBFE eq. 23).  With ``H = -V_e P D_m^{-T}``
+the forces on nodes 1..d are the columns of ``H`` and node 0 gets minus their sum
+(Sifakis & Barbic 2012, algorithm 1).  One Taichi kernel loops over elements and
+accumulates into the nodal array with atomic adds.
+"""
+
+# No "from __future__ import annotations": Taichi reads the kernel annotations as objects.
+import numpy as np
+import taichi as ti
+
+from .. import backend
+from .materials import J_FLOOR, ActiveFibre, NeoHookean, active_fibre_pk1, neo_hookean_pk1
+from .mesh import SolidMesh
+
+
+@ti.kernel
+def _assemble_elastic_forces(x: ti.types.ndarray(), cells: ti.types.ndarray(),
+                             Dm_inv: ti.types.ndarray(), volumes: ti.types.ndarray(),
+                             fibres: ti.types.ndarray(), tension: ti.types.ndarray(),
+                             mu: float, lam: float, J_floor: float,
+                             force: ti.types.ndarray(), J: ti.types.ndarray(),
+                             min_J: ti.types.ndarray(), d: ti.template()):
+    for a in range(force.shape[0]):
+        for c in ti.static(range(d)):
+            force[a, c] = 0.0
+    min_J[0] = 1e30
+    for e in range(cells.shape[0]):
+        i0 = cells[e, 0]
+        Ds = ti.Matrix.zero(float, d, d)
+        B = ti.Matrix.zero(float, d, d)
+        f0 = ti.Vector.zero(float, d)
+        for k in ti.static(range(d)):
+            ik = cells[e, k + 1]
+            f0[k] = fibres[e, k]
+            for c in ti.static(range(d)):
+                Ds[c, k] = x[ik, c] - x[i0, c]
+                B[k, c] = Dm_inv[e, k, c]
+        F = Ds @ B
+        Je = F.determinant()
+        J[e] = Je
+        ti.atomic_min(min_J[0], Je)
+        P = neo_hookean_pk1(F, mu, lam, J_floor) + active_fibre_pk1(F, f0, tension[e])
+        H = -volumes[e] * (P @ B.transpose())
+        for k in ti.static(range(d)):
+            ik = cells[e, k + 1]
+            for c in ti.static(range(d)):
+                ti.atomic_add(force[ik, c], H[c, k])
+                ti.atomic_add(force[i0, c], -H[c, k])
+
+
+class ElasticForces:
+    """Elastic (passive + active) nodal forces of a :class:`SolidMesh`.
+
+    ``fibres`` (n_el, d): reference fibre direction per element (normalised here; rows of
+    zeros mean no fibre).  Arrays are stored in ``backend.real_dtype()`` at construction, so
+    build this after ``backend.init``.
+    """
+
+    def __init__(self, mesh: SolidMesh, material: NeoHookean, fibres=None, J_floor: float = J_FLOOR):
+        self.mesh = mesh
+        self.material = material
+        self.active = ActiveFibre()
+        self.J_floor = float(J_floor)
+        self.dim = d = mesh.dim
+        self.dtype = dtype = backend.real_dtype()
+        n_el = mesh.n_elements
+        if fibres is None:
+            f0 = np.zeros((n_el, d))
+        else:
+            f0 = np.array(fibres, dtype=np.float64)
+            if f0.shape != (n_el, d):
+                raise ValueError(f"ElasticForces: fibres must have shape {(n_el, d)}, got {f0.shape}")
+            norm = np.linalg.norm(f0, axis=1, keepdims=True)
+            f0 = np.divide(f0, norm, out=np.zeros_like(f0), where=norm > 0)
+        self.cells = np.ascontiguousarray(mesh.cells, dtype=np.int32)
+        self.Dm_inv = np.ascontiguousarray(mesh.Dm_inv, dtype=dtype)
+        self.volumes = np.ascontiguousarray(mesh.volumes, dtype=dtype)
+        self.fibres = np.ascontiguousarray(f0, dtype=dtype)
+        self.J = np.ones(n_el, dtype=dtype)
+        self._min_J = np.ones(1, dtype=dtype)
+        self._no_tension = np.zeros(n_el, dtype=dtype)
+
+    def zeros(self) -> np.ndarray:
+        """A nodal array (n_nodes, d) of the working dtype, e.g. for ``out``."""
+        return np.zeros((self.mesh.n_nodes, self.dim), dtype=self.dtype)
+
+    def _tension(self, tension) -> np.ndarray:
+        if tension is None:
+            return self._no_tension
+        t = np.ascontiguousarray(tension, dtype=self.dtype)
+        if t.shape != (self.mesh.n_elements,):
+            raise ValueError(f"ElasticForces: tension must have shape ({self.mesh.n_elements},), got {t.shape}")
+        return t
+
+    def forces(self, x, tension, out) -> float:
+        """Write the nodal forces at positions ``x`` (n_nodes, d) into ``out`` and return min J.
+
+        ``tension``: (n_el,) active fibre tension T in Pa, or None for a passive solid.
+        ``out`` must be a C-contiguous (n_nodes, d) array of the working dtype.  The
+        per-element ``J = det F`` is left in ``self.J``; a returned value ``<= 0`` means
+        an inverted element (its stress is then computed with J clamped, finite but meaningless).
+        """
+        shape = (self.mesh.n_nodes, self.dim)
+        x = np.ascontiguousarray(x, dtype=self.dtype)
+        if x.shape != shape:
+            raise ValueError(f"ElasticForces: x must have shape {shape}, got {x.shape}")
+        if (not isinstance(out, np.ndarray) or out.shape != shape or out.dtype != self.dtype
+                or not out.flags.c_contiguous):
+            raise ValueError(f"ElasticForces: out must be a C-contiguous {self.dtype.__name__} array {shape}")
+        _assemble_elastic_forces(x, self.cells, self.Dm_inv, self.volumes, self.fibres,
+                                 self._tension(tension), self.material.shear_modulus,
+                                 self.material.lam, self.J_floor, out, self.J, self._min_J, self.dim)
+        return float(self._min_J[0])
+
+    def energy(self, x, tension=None) -> float:
+        """Total discrete energy ``sum_e V_e [W(F_e) + T_e/2 (|F_e f0_e|^2 - |f0_e|^2)]`` (NumPy, float64)."""
+        F = self.mesh.deformation_gradients(x)
+        t = self._tension(tension).astype(np.float64)
+        w = self.material.energy_density(F) + self.active.energy_density(F, self.fibres.astype(np.float64), t)
+        return float(np.dot(self.mesh.volumes, w))

@@ -1,0 +1,138 @@
+"""Hyperelastic and active material laws, as first Piola-Kirchhoff stresses ``P = dW/dF``.
+
+NumPy methods are vectorised over leading axes (``F`` of shape ``(..., d, d)``); the
+``@ti.func`` versions below are what the force kernels call.  Plane strain in 2D
+(the same formulas with ``d = 2``).
+
+Compressible neo-Hookean (Bonet & Wood, "Nonlinear continuum mechanics for finite element
+analysis", 2nd ed., eq. 6.27-6.28; the law of IBAMR's IBFE examples, Griffith & Luo 2017):
+
+    W = mu/2 (tr(F^T F) - d) - mu ln J + lambda/2 (ln J)^2,
+    P = mu (F - F^-T) + lambda ln(J) F^-T.
+
+Active fibre stress along the reference fibre direction ``f0`` (unit vector), tension ``T``
+in Pa (Griffith & Luo 2017, sec. 2.2; Hoover et al. 2017 for jellyfish):
+
+    P_a = T (F f0) (x) f0,     Cauchy stress  T/J (F f0) (x) (F f0),
+
+which at fixed ``T`` derives from the potential ``W_a = T/2 (|F f0|^2 - |f0|^2)``
+(``= T/2 (|F f0|^2 - 1)`` for a unit fibre, and 0 for elements without fibre, ``f0 = 0``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import taichi as ti
+
+# Kernels replace J by max(J, J_FLOOR) inside ln and 1/J, so inverted elements give large
+# but finite stresses; the caller detects inversion from min J and stops.
+J_FLOOR = 1e-8
+
+
+@dataclass(frozen=True)
+class NeoHookean:
+    """Compressible neo-Hookean solid.
+
+    ``shear_modulus`` is ``mu``; ``bulk_modulus`` is the coefficient ``lambda`` of the
+    volumetric term ``lambda/2 (ln J)^2`` (named as in IBAMR's IBFE examples).  In the
+    small-strain limit the Lame constants are ``(lambda, mu)``, so the true bulk modulus
+    is ``lambda + 2 mu / d``.
+    """
+
+    shear_modulus: float
+    bulk_modulus: float
+
+    def __post_init__(self):
+        if not self.shear_modulus > 0:
+            raise ValueError(f"NeoHookean.shear_modulus must be > 0, got {self.shear_modulus}")
+        if not self.bulk_modulus >= 0:
+            raise ValueError(f"NeoHookean.bulk_modulus must be >= 0, got {self.bulk_modulus}")
+
+    @property
+    def lam(self) -> float:
+        """Coefficient lambda of the volumetric term (= ``bulk_modulus``)."""
+        return self.bulk_modulus
+
+    def energy_density(self, F) -> np.ndarray:
+        """``W(F)`` per unit reference volume; NaN where ``det F <= 0``."""
+        F = np.asarray(F, dtype=np.float64)
+        d = F.shape[-1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lnJ = np.log(np.linalg.det(F))
+        I1 = np.einsum("...ij,...ij->...", F, F)
+        mu, lam = self.shear_modulus, self.lam
+        return 0.5 * mu * (I1 - d) - mu * lnJ + 0.5 * lam * lnJ**2
+
+    def pk1(self, F) -> np.ndarray:
+        """First Piola-Kirchhoff stress ``P = mu (F - F^-T) + lambda ln(J) F^-T``."""
+        F = np.asarray(F, dtype=np.float64)
+        FinvT = np.swapaxes(np.linalg.inv(F), -1, -2)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lnJ = np.log(np.linalg.det(F))
+        return self.shear_modulus * (F - FinvT) + (self.lam * lnJ)[..., None, None] * FinvT
+
+
+@dataclass(frozen=True)
+class ActiveFibre:
+    """Active tension ``T`` along the fibre ``f0``: ``P_a = T (F f0) (x) f0``.
+
+    Arguments broadcast over leading axes: ``F (..., d, d)``, ``f0 (..., d)``, ``tension (...)``.
+    """
+
+    def energy_density(self, F, f0, tension) -> np.ndarray:
+        """``W_a = T/2 (|F f0|^2 - |f0|^2)`` (``dW_a/dF = P_a`` at fixed ``T``)."""
+        F, f0 = np.asarray(F, dtype=np.float64), np.asarray(f0, dtype=np.float64)
+        Ff = np.einsum("...ij,...j->...i", F, f0)
+        return 0.5 * np.asarray(tension) * (np.sum(Ff**2, axis=-1) - np.sum(f0**2, axis=-1))
+
+    def pk1(self, F, f0, tension) -> np.ndarray:
+        F, f0 = np.asarray(F, dtype=np.float64), np.asarray(f0, dtype=np.float64)
+        Ff = np.einsum("...ij,...j->...i", F, f0)
+        return np.asarray(tension)[..., None, None] * Ff[..., :, None] * f0[..., None, :]
+
+
+# -- Taichi versions ---------------------------------------------------------------------------
+@ti.func
+def cofactor(F):
+    """Cofactor matrix ``cof F = det(F) F^-T`` (defined also for singular F), d = 2 or 3."""
+    C = F * 0
+    if ti.static(F.n == 2):
+        C[0, 0] = F[1, 1]
+        C[0, 1] = -F[1, 0]
+        C[1, 0] = -F[0, 1]
+        C[1, 1] = F[0, 0]
+    else:
+        for i, j in ti.static(ti.ndrange(3, 3)):
+            i1, i2, j1, j2 = (i + 1) % 3, (i + 2) % 3, (j + 1) % 3, (j + 2) % 3
+            C[i, j] = F[i1, j1] * F[i2, j2] - F[i1, j2] * F[i2, j1]
+    return C
+
+
+@ti.func
+def neo_hookean_pk1(F, mu, lam, J_floor):
+    """``P = mu (F - F^-T) + lambda ln(J) F^-T`` with ``J -> max(J, J_floor)`` in ln and 1/J."""
+    J = ti.max(F.determinant(), J_floor)
+    FinvT = cofactor(F) / J
+    return mu * (F - FinvT) + lam * ti.log(J) * FinvT
+
+
+@ti.func
+def neo_hookean_energy(F, mu, lam, J_floor):
+    """``W = mu/2 (tr F^T F - d) - mu ln J + lambda/2 (ln J)^2`` with ``J -> max(J, J_floor)``."""
+    lnJ = ti.log(ti.max(F.determinant(), J_floor))
+    return 0.5 * mu * ((F * F).sum() - ti.static(F.n)) - mu * lnJ + 0.5 * lam * lnJ * lnJ
+
+
+@ti.func
+def active_fibre_pk1(F, f0, tension):
+    """``P_a = T (F f0) (x) f0``."""
+    return tension * (F @ f0).outer_product(f0)
+
+
+@ti.func
+def active_fibre_energy(F, f0, tension):
+    """``W_a = T/2 (|F f0|^2 - |f0|^2)``."""
+    Ff = F @ f0
+    return 0.5 * tension * (Ff.dot(Ff) - f0.dot(f0))
