@@ -249,7 +249,7 @@ def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
     geom.info.update({
         "kind": "bell_3d", "radius": R, "height": height, "apex_thickness": apex_thickness,
         "margin_thickness": margin_thickness, "muscle_fraction": muscle_fraction,
-        "h": h, "h_surface": h_surf, "center": tuple(center), "arc_length": prof.arc_length,
+        "h": h, "h_surface": h_surf, "center": tuple(float(c) for c in center), "arc_length": prof.arc_length,
         "margin_thickness_over_h": margin_thickness / h,
     })
     return geom

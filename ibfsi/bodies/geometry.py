@@ -153,7 +153,9 @@ def unique_edges(cells: np.ndarray) -> np.ndarray:
     pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
     e = np.concatenate([cells[:, [i, j]] for i, j in pairs], axis=0)
     e.sort(axis=1)
-    return np.unique(e, axis=0)
+    n = int(e.max()) + 1 if e.size else 1
+    key = np.unique(e[:, 0] * n + e[:, 1])        # 1D keys: much faster than unique(axis=0)
+    return np.stack([key // n, key % n], axis=1)
 
 
 def edge_lengths(points: np.ndarray, cells: np.ndarray) -> np.ndarray:

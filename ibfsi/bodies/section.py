@@ -119,7 +119,7 @@ def bell_section(radius: float = DEFAULT_RADIUS, height: float | None = None,
     info = {
         "kind": "bell_section", "radius": R, "height": height, "apex_thickness": apex_thickness,
         "margin_thickness": margin_thickness, "muscle_fraction": muscle_fraction, "h": h,
-        "center": tuple(center), "arc_length": 2 * prof.arc_length,
+        "center": tuple(float(c) for c in center), "arc_length": 2 * prof.arc_length,
         "n_nodes": points.shape[0], "n_elements": tris.shape[0], "n_layers": L,
         "n_arc_intervals": 2 * M, "area": float(area.sum()),
         "muscle_area": float(area[muscle].sum()),
@@ -183,7 +183,7 @@ def ring(radius: float = DEFAULT_RADIUS, thickness: float | None = None, h: floa
     edges = edge_lengths(points, tris)
     info = {
         "kind": "ring", "radius": R, "thickness": T, "h": h, "muscle_fraction": muscle_fraction,
-        "center": tuple(center), "n_nodes": points.shape[0], "n_elements": tris.shape[0],
+        "center": tuple(float(c) for c in center), "n_nodes": points.shape[0], "n_elements": tris.shape[0],
         "n_layers": L, "n_azimuth": n_az, "area": float(area.sum()),
         "min_edge": float(edges.min()), "max_edge": float(edges.max()),
         "thickness_over_h": T / h,

@@ -65,8 +65,20 @@ class Case:
         return tomli_w.dumps(clean)
 
 
+_INT_LIMIT = 2 ** 63  # TOML integers are 64-bit; larger ones cannot be real case values
+
+
+def _show(value: Any, limit: int = 80) -> str:
+    """``repr(value)`` for a message: never raises, long ones shortened."""
+    try:
+        text = repr(value)
+    except (ValueError, RecursionError):  # a huge int, a too deeply nested list
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _suggest(word: str, options) -> str:
-    m = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    m = difflib.get_close_matches(str(word), list(options), n=1, cutoff=0.6)
     return f" (did you mean '{m[0]}'?)" if m else ""
 
 
@@ -75,7 +87,11 @@ def _check_value(spec: Key, value: Any) -> tuple[Any, str | None]:
     kind = spec.kind
     if kind in ("float", "int"):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            return value, f"expected a number, got {type(value).__name__} {value!r}"
+            return value, f"expected a number, got {type(value).__name__} {_show(value)}"
+        if isinstance(value, int) and not -_INT_LIMIT < value < _INT_LIMIT:
+            return value, f"{_show(value)} is out of range"
+        if not math.isfinite(value):
+            return value, f"must be finite, got {value!r}"
         if kind == "int":
             if isinstance(value, float):
                 if not value.is_integer():
@@ -83,38 +99,38 @@ def _check_value(spec: Key, value: Any) -> tuple[Any, str | None]:
                 value = int(value)
         else:
             value = float(value)
-        if not math.isfinite(value):
-            return value, f"must be finite, got {value!r}"
         items = [value]
     elif kind in ("floats", "ints"):
         if not isinstance(value, list):
-            return value, f"expected a list of numbers, got {type(value).__name__} {value!r}"
+            return value, f"expected a list of numbers, got {type(value).__name__} {_show(value)}"
         if spec.length and len(value) not in spec.length:
             return value, f"expected {' or '.join(map(str, spec.length))} entries, got {len(value)}"
         out = []
         for v in value:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                return value, f"expected a list of numbers, got an entry {v!r}"
+                return value, f"expected a list of numbers, got an entry {_show(v)}"
+            if isinstance(v, int) and not -_INT_LIMIT < v < _INT_LIMIT:
+                return value, f"entry {_show(v)} is out of range"
+            if not math.isfinite(v):
+                return value, f"entries must be finite, got {v!r}"
             if kind == "ints":
                 if isinstance(v, float) and not v.is_integer():
                     return value, f"expected integers, got {v!r}"
                 v = int(v)
             else:
                 v = float(v)
-            if not math.isfinite(v):
-                return value, f"entries must be finite, got {v!r}"
             out.append(v)
         value = out
         items = out
     elif kind == "bool":
         if not isinstance(value, bool):
-            return value, f"expected true or false, got {value!r}"
+            return value, f"expected true or false, got {_show(value)}"
         return value, None
     elif kind == "str":
         if not isinstance(value, str):
-            return value, f"expected a string, got {type(value).__name__} {value!r}"
+            return value, f"expected a string, got {type(value).__name__} {_show(value)}"
         if spec.choices and value not in spec.choices:
-            return value, (f"{value!r} is not allowed; allowed values: {', '.join(spec.choices)}"
+            return value, (f"{_show(value)} is not allowed; allowed values: {', '.join(spec.choices)}"
                            + _suggest(value, spec.choices))
         return value, None
     else:  # pragma: no cover
@@ -135,8 +151,9 @@ def parse_override(text: str) -> tuple[str, Any]:
         raise CaseError([f"--set {text}: expected section.key=value"])
     key, raw = text.split("=", 1)
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
+        parsed = tomllib.loads(f"v = {raw}")
+        value = parsed["v"] if len(parsed) == 1 else raw  # "1\nw = 2" is not one value
+    except (ValueError, RecursionError):  # TOMLDecodeError, or an over-long integer
         value = raw  # a bare string
     return key.strip(), value
 
@@ -207,10 +224,13 @@ def _cross_checks(data: dict, err) -> None:
     if len(g["length"]) != d:
         err("grid", "length", f"has {len(g['length'])} entries but grid.cells has {d}")
         return
-    for sec, key in (("body", "center"), ("body", "initial_stretch"), ("fluid", "background_velocity")):
+    bad_length = False
+    for sec, key in (("body", "center"), ("body", "initial_stretch"), ("fluid", "background_velocity"),
+                     ("body", "semi_axes")):
         v = data[sec][key]
         if v is not None and len(v) != d:
             err(sec, key, f"has {len(v)} entries for a {d}D grid")
+            bad_length = True  # the box-fit check below indexes these per axis
     if t["dt"] > t["t_end"]:
         err("time", "dt", f"dt = {t['dt']:g} s is longer than t_end = {t['t_end']:g} s")
     if f["initial"] == "taylor_green":
@@ -238,8 +258,6 @@ def _cross_checks(data: dict, err) -> None:
     for key in needs:
         if b[key] is None:
             err("body", key, f"is required for shape = {shape!r}")
-    if b["semi_axes"] is not None and len(b["semi_axes"]) != d:
-        err("body", "semi_axes", f"has {len(b['semi_axes'])} entries for a {d}D grid")
     if b["inner_radius"] is not None and b["outer_radius"] is not None \
             and b["inner_radius"] >= b["outer_radius"]:
         err("body", "inner_radius", f"must be smaller than outer_radius ({b['outer_radius']:g} m)")
@@ -265,7 +283,7 @@ def _cross_checks(data: dict, err) -> None:
     if b["muscle_fraction"] is not None and shape not in ("bell", "bell_section"):
         err("body", "muscle_fraction", f"applies to bell shapes only, not {shape!r}")
     # the body must fit in the box
-    ext = _body_extent(b)
+    ext = None if bad_length else _body_extent(b)
     if ext is not None:
         center = b["center"] or [L / 2 for L in g["length"]]
         for ax in range(d):
@@ -304,15 +322,26 @@ def load_case(path: str | Path, overrides: dict[str, Any] | None = None) -> Case
         text = path.read_text()
     except OSError as e:
         raise CaseError([f"{path}: cannot read: {e.strerror}"]) from None
+    except UnicodeDecodeError:
+        raise CaseError([f"{path}: not valid TOML: the file is not UTF-8 text"]) from None
     return loads_case(text, source=str(path), base_dir=path.parent, overrides=overrides)
 
 
 def loads_case(text: str, source: str = "case.toml", base_dir: Path | None = None,
                overrides: dict[str, Any] | None = None) -> Case:
+    if isinstance(text, (bytes, bytearray)):
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError:
+            raise CaseError([f"{source}: not valid TOML: the text is not UTF-8"]) from None
+    if not isinstance(text, str):
+        raise CaseError([f"{source}: the case must be TOML text, got {type(text).__name__}"])
     try:
         doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
+    except ValueError as e:  # TOMLDecodeError, or an integer too long to convert
         raise CaseError([f"{source}: not valid TOML: {e}"]) from None
+    except RecursionError:
+        raise CaseError([f"{source}: not valid TOML: arrays or tables nested too deeply"]) from None
     if overrides:
         doc = apply_overrides(doc, overrides)
     return validate(doc, source, base_dir)

@@ -17,7 +17,8 @@
     centre, mirrored octant by octant, so the mesh is conforming and reflection-symmetric.
 
 Boundary nodes lie on the exact surface, so the mesh volume is slightly below the analytic
-one (inscribed polygon/polyhedron): < 1% for radius/h >= 5.
+one (inscribed polygon/polyhedron): about 1% at radius/h = 5, decreasing as h^2
+(0.25% at radius/h = 10).
 """
 
 from __future__ import annotations

@@ -1,0 +1,87 @@
+"""ImmersedBody: a P1 finite-element solid immersed in the fluid.
+
+State: nodal positions ``x`` (n_nodes, d).  The solid is neutrally buoyant (no
+mass of its own): its nodal elastic forces ``F = -dE/dx`` (``solid.fem``) are
+spread to the fluid, and its nodes move with the interpolated fluid velocity
+(Boffi, Gastaldi, Heltai & Peskin 2008; Griffith & Luo 2017).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import backend
+from ..solid.fem import ElasticForces
+from ..solid.mesh import SolidMesh
+
+
+class ImmersedBody:
+    def __init__(self, mesh: SolidMesh, material, grid, *, fibres=None, tension_of_t=None,
+                 x0=None, kernel="ib4", transfer="auto", point_density=2.0, geometry=None,
+                 name="body"):
+        self.name = name
+        self.mesh = mesh
+        self.grid = grid
+        self.geometry = geometry           # BodyGeometry (bells, rings) or None
+        self.dtype = backend.real_dtype()
+        self.forces = ElasticForces(mesh, material, fibres)
+        self.tension_of_t = tension_of_t   # callable t -> (n_el,) Pa, or None
+        self.x = np.ascontiguousarray(mesh.points if x0 is None else x0, dtype=self.dtype).copy()
+        self.x_ref = np.asarray(mesh.points, dtype=np.float64)
+        self.velocity = np.zeros_like(self.x)
+        self.force = np.zeros_like(self.x)
+        self.tension = np.zeros(mesh.n_elements, dtype=self.dtype)
+        self.min_J = 1.0
+        from ..coupling.points import TransferPoints
+
+        self.transfer = TransferPoints(mesh.points, mesh.cells, grid, kernel=kernel,
+                                       mode=transfer, point_density=point_density)
+        self.volume0 = mesh.volume()
+
+    # -------------------------------------------------------------- physics
+    def tension_at(self, t: float) -> np.ndarray | None:
+        if self.tension_of_t is None:
+            return None
+        self.tension[...] = self.tension_of_t(t)
+        return self.tension
+
+    def elastic_forces(self, x: np.ndarray, t: float) -> np.ndarray:
+        """Nodal forces F(x, t) = -dE/dx (passive neo-Hookean + active fibres), in self.force."""
+        self.min_J = self.forces.forces(x, self.tension_at(t), self.force)
+        return self.force
+
+    def spread(self, F, x, f):
+        """f (+)= S(x) F: nodal forces -> Eulerian force density (d, N...)."""
+        self.transfer.nodes_to_grid(F, x, f)
+
+    def interpolate(self, u, x, out):
+        """out = J(x) u: Eulerian velocity -> nodal velocities."""
+        self.transfer.grid_to_nodes(u, x, out)
+
+    def health(self) -> str | None:
+        if not np.isfinite(self.x).all():
+            return f"non-finite node positions in body {self.name!r}"
+        if self.min_J <= 0:
+            n_bad = int((self.forces.J <= 0).sum())
+            return f"inverted element in body {self.name!r}: {n_bad} element(s) with J <= 0 (min J = {self.min_J:.3g})"
+        return None
+
+    # -------------------------------------------------------------- output
+    def volume(self) -> float:
+        return float(self.mesh.current_volume(self.x))
+
+    def to_meshio(self):
+        cd = {"J": self.forces.J.astype(np.float64), "tension": self.tension.astype(np.float64)}
+        if self.geometry is not None:
+            cd["muscle"] = self.geometry.muscle.astype(np.float64)
+        return self.mesh.to_meshio(self.x.astype(np.float64),
+                                   point_data={"velocity": self.velocity.astype(np.float64),
+                                               "displacement": (self.x - self.x_ref).astype(np.float64)},
+                                   cell_data=cd)
+
+    def state_arrays(self) -> dict:
+        return {"x": self.x, "velocity": self.velocity}
+
+    def load_state_arrays(self, arrays: dict):
+        self.x[...] = arrays["x"]
+        self.velocity[...] = arrays["velocity"]

@@ -1,0 +1,45 @@
+"""Explicit-midpoint IB/FE time integrator (IBAMR's default for IBFE; Griffith & Luo 2017).
+
+    X^{n+1/2} = X^n + dt/2 J(X^n) u^n
+    F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2})                 (elastic + active nodal forces)
+    f^{n+1/2} = S(X^{n+1/2}) F^{n+1/2}                   (spread to the grid)
+    u^{n+1}   = NavierStokes(u^n, f^{n+1/2}, dt)
+    X^{n+1}   = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2
+
+Second order in time for smooth motions; explicit in the structure, hence the
+time-step limit ``dt <~ C h / c`` with ``c`` the solid's wave speed
+(``ibfsi.stability``).  S is the adjoint of J, so the work done by the
+structure on the fluid equals the power of the elastic forces.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class ExplicitMidpointIB:
+    def __init__(self, fluid, body, grid):
+        self.fluid = fluid
+        self.body = body
+        self.grid = grid
+        dt = body.dtype
+        self.f = np.zeros(grid.vector_shape, dtype=dt)
+        self.u_old = np.zeros(grid.vector_shape, dtype=dt)
+        self.x_half = np.zeros_like(body.x)
+        self.U = np.zeros_like(body.x)
+
+    def step(self, state, t: float, dt: float, want_pressure: bool = False):
+        b = self.body
+        b.interpolate(state.u, b.x, self.U)
+        np.multiply(self.U, 0.5 * dt, out=self.x_half)
+        self.x_half += b.x
+        F = b.elastic_forces(self.x_half, t + 0.5 * dt)
+        self.f.fill(0.0)
+        b.spread(F, self.x_half, self.f)
+        self.u_old[...] = state.u
+        self.fluid.step(state, dt, self.f, want_pressure)
+        self.u_old += state.u
+        self.u_old *= 0.5
+        b.interpolate(self.u_old, self.x_half, self.U)
+        b.velocity[...] = self.U
+        b.x += dt * self.U

@@ -1,0 +1,284 @@
+"""Validation report: bell, bell-section and ring geometry generators.
+
+What is checked, against what, and how tight:
+
+* Wall volume of the 3D bell (defaults: R = 2 cm, H = 0.6 R, t_apex = 0.25 R,
+  t_margin = 0.10 R, muscle_fraction = 0.25) against ``shell_volume_analytic``
+  — Pappus/Green, ``V = pi oint rho^2 dz`` over the meridional region, with the
+  elliptic-integral arc length and adaptive quadrature, an independent route
+  from the mesh — within 2 % at h = R/8 and R/16 (measured: -0.80 %, -0.17 %:
+  second order), the muscle-band volume likewise.  The analytic routine itself
+  is checked against the closed form for a spherical shell of constant
+  thickness (1e-10).
+* 2D bell-section area against twice the analytic meridional area, within 2 %
+  at two h (measured -0.09 %, -0.03 %); ring area against pi (r_o^2 - r_i^2)
+  (polygon error, < 0.1 %).
+* Every element positively oriented; the 3D mesh conforming (its boundary a
+  closed 2-manifold of Euler characteristic 2: the wall is a thick disc).
+* Fibres unit; 3D and ring: ``f0 . e_r = f0 . e_z = 0`` to round-off; section:
+  parallel to the element's arc-wise edge (a chord of the layer curve) within
+  ``h kappa_max / 2`` (5.0 deg at h = R/16, 2.5 deg at R/32; measured 3.0, 1.6).
+* Muscle: subumbrellar half (xi >= 1/2) and sigma >= 1 - f, nowhere else;
+  inside the bell and away from the exumbrellar surface; below the band top.
+* Max edge <= 1.5 h (3D measured 1.44 h / 1.46 h; section 1.40 h; ring 1.27 h).
+* The section is mirror-symmetric under x -> -x: points onto points, cells
+  onto cells, muscle, fibres (up to sign), theta 0 <-> pi, arc u <-> 1 - u.
+* Mesh sizes (reported): h = R/8: 1395 nodes, 5208 tets; h = R/16: 10125
+  nodes, 47088 tets.
+"""
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from ibfsi.bodies.bell import (BellProfile, bell_3d, meridional_area_analytic,
+                               shell_volume_analytic)
+from ibfsi.bodies.geometry import edge_lengths, simplex_volumes, split_prisms, orient_positive
+from ibfsi.bodies.section import bell_section, ring
+
+R = 0.02
+H = 0.6 * R
+T_M = 0.10 * R
+F = 0.25
+
+
+@lru_cache(maxsize=None)
+def _bell(n):
+    return bell_3d(h=R / n)
+
+
+@pytest.fixture(scope="module", params=[8, 16], ids=["h=R/8", "h=R/16"])
+def bell(request):
+    return _bell(request.param), R / request.param
+
+
+@pytest.fixture(scope="module", params=[16, 32], ids=["h=R/16", "h=R/32"])
+def section(request):
+    h = R / request.param
+    return bell_section(h=h), h
+
+
+@pytest.fixture(scope="module")
+def annulus():
+    return ring(radius=R, thickness=T_M, h=R / 32)
+
+
+# ---------------------------------------------------------------- analytic reference
+
+def test_analytic_volume_sphere_shell_closed_form():
+    t = 0.2 * R   # constant thickness on a hemisphere: V = 2/3 pi (R^3 - (R - t)^3)
+    V = shell_volume_analytic(R, R, t, t)
+    assert V == pytest.approx(2 / 3 * np.pi * (R**3 - (R - t) ** 3), rel=1e-10)
+    A = meridional_area_analytic(R, R, t, t)
+    assert A == pytest.approx(np.pi / 4 * (R**2 - (R - t) ** 2), rel=1e-10)
+
+
+def test_profile_rejects_folding_wall():
+    with pytest.raises(ValueError):
+        BellProfile(R, 0.3 * R, 0.25 * R, 0.2 * R)   # margin curvature radius H^2/R < t_m
+
+
+# ---------------------------------------------------------------- 3D bell
+
+def test_bell_volume_matches_analytic(bell):
+    g, h = bell
+    V = shell_volume_analytic(R)
+    assert g.volume() == pytest.approx(V, rel=0.02)
+    Vm = shell_volume_analytic(R, sigma_range=(1 - F, 1.0), xi_range=(0.5, 1.0))
+    assert g.volumes()[g.muscle].sum() == pytest.approx(Vm, rel=0.02)
+
+
+def test_bell_volume_converges():
+    V = shell_volume_analytic(R)
+    e8 = abs(_bell(8).volume() / V - 1)
+    e16 = abs(_bell(16).volume() / V - 1)
+    assert e16 < e8 / 3     # ~ second order
+
+
+def test_bell_elements_positive_and_conforming(bell):
+    g, _ = bell
+    assert np.all(g.volumes() > 0)
+    faces = np.concatenate([g.cells[:, [0, 1, 2]], g.cells[:, [0, 1, 3]],
+                            g.cells[:, [0, 2, 3]], g.cells[:, [1, 2, 3]]])
+    faces.sort(axis=1)
+    uf, cnt = np.unique(faces, axis=0, return_counts=True)
+    assert cnt.max() == 2
+    bnd = uf[cnt == 1]
+    edges = np.concatenate([bnd[:, [0, 1]], bnd[:, [0, 2]], bnd[:, [1, 2]]])
+    ue, ecnt = np.unique(edges, axis=0, return_counts=True)
+    assert np.all(ecnt == 2)                        # closed boundary surface
+    nv = np.unique(bnd).size
+    assert nv - ue.shape[0] + bnd.shape[0] == 2     # Euler characteristic of a sphere
+
+
+def test_bell_fibres_circumferential(bell):
+    g, _ = bell
+    f = g.fibres
+    assert np.allclose(np.linalg.norm(f, axis=1), 1.0, atol=1e-12)
+    c = g.centroids()
+    e_r = c[:, :2] / np.linalg.norm(c[:, :2], axis=1, keepdims=True)
+    assert np.abs(np.einsum("nd,nd->n", f[:, :2], e_r)).max() < 1e-12
+    assert np.abs(f[:, 2]).max() < 1e-15
+    assert np.allclose(g.theta, np.arctan2(c[:, 1], c[:, 0]))
+
+
+def test_bell_muscle_band(bell):
+    g, _ = bell
+    sig, xi = g.element_data["sigma"], g.element_data["xi"]
+    expected = (sig >= 1 - F - 1e-9) & (xi >= 0.5 - 1e-9)
+    # the band edges are mesh lines, so vertex means decide membership exactly
+    assert np.array_equal(g.muscle, expected)
+    c = g.centroids()[g.muscle]
+    rho, z = np.hypot(c[:, 0], c[:, 1]), c[:, 2]
+    assert z.min() > 0 and rho.max() < R                         # inside the bell's hull
+    rho_out = R * np.sqrt(1 - (z / H) ** 2)                      # exumbrella at that height
+    assert np.all(rho_out - rho > 0.3 * T_M)                     # subumbrellar side
+    top = BellProfile().point(1 - F, 0.0)[0, 1]
+    assert z.max() < top                                         # near the margin
+
+
+def test_bell_edge_lengths_and_margin(bell):
+    g, h = bell
+    L = edge_lengths(g.points, g.cells)
+    assert L.max() <= 1.5 * h * (1 + 1e-12)
+    assert g.info["n_layers"] % 2 == 0 and g.info["apex_thickness"] / g.info["n_layers"] <= h
+    m = g.margin_nodes
+    p = g.points[m["index"]]
+    assert np.allclose(p[:, 2], 0.0, atol=1e-15)
+    assert np.allclose(np.hypot(p[:, 0], p[:, 1]), R - T_M / 2)
+    assert np.allclose(np.cos(np.arctan2(p[:, 1], p[:, 0]) - m["angle"]), 1.0)
+    assert np.allclose(g.points[m["theta0"]], [R - T_M / 2, 0, 0])
+    assert np.allclose(g.points[m["thetapi"]], [-(R - T_M / 2), 0, 0], atol=1e-15)
+    assert np.allclose(g.points[g.apex], [0, 0, H])
+    assert np.allclose(g.axis, [0, 0, 1])
+
+
+def test_bell_sizes_manageable(bell):
+    g, h = bell
+    print(f"bell_3d h=R/{R / h:.0f}: {g.n_nodes} nodes, {g.n_elements} tets, "
+          f"{g.info['n_layers']} layers, max edge {g.info['max_edge'] / h:.3f} h")
+    assert g.n_elements < (10_000 if h > R / 10 else 60_000)
+
+
+def test_bell_center_shift():
+    g0 = _bell(8)
+    g1 = bell_3d(h=R / 8, center=(0.1, 0.2, 0.3))
+    assert np.allclose(g1.points - g0.points, [0.1, 0.2, 0.3])
+    assert np.allclose(g1.theta, g0.theta) and np.array_equal(g1.muscle, g0.muscle)
+
+
+def test_split_prisms_conforming_on_shared_face():
+    """Two prisms sharing a quad face, under many random global numberings: the
+    two halves of the shared face must be the same triangles (6 doubled faces:
+    2 inside each prism + 2 on the shared quad) and the volume exact."""
+    pts0 = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [0, 1, 1],
+                     [1, 1, 0], [1, 1, 1]], float)
+    prisms0 = np.array([[0, 1, 2, 3, 4, 5], [6, 2, 1, 7, 5, 4]])
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        perm = rng.permutation(8)                 # node k is renumbered perm[k]
+        pts = np.empty_like(pts0)
+        pts[perm] = pts0
+        tets, owner = split_prisms(perm[prisms0])
+        tets = orient_positive(pts, tets)
+        vol = simplex_volumes(pts, tets)
+        assert np.all(vol > 0) and vol.sum() == pytest.approx(1.0)
+        faces = np.sort(np.concatenate([tets[:, [0, 1, 2]], tets[:, [0, 1, 3]],
+                                        tets[:, [0, 2, 3]], tets[:, [1, 2, 3]]]), axis=1)
+        _, cnt = np.unique(faces, axis=0, return_counts=True)
+        assert cnt.max() == 2 and (cnt == 2).sum() == 6
+        assert np.array_equal(owner, [0, 0, 0, 1, 1, 1])
+
+
+# ---------------------------------------------------------------- 2D bell section
+
+def test_section_area_matches_analytic(section):
+    g, h = section
+    A = 2 * meridional_area_analytic(R)
+    assert g.volume() == pytest.approx(A, rel=0.02)
+    Am = 2 * meridional_area_analytic(R, sigma_range=(1 - F, 1.0), xi_range=(0.5, 1.0))
+    assert g.volumes()[g.muscle].sum() == pytest.approx(Am, rel=0.02)
+
+
+def test_section_positive_edges_fibres(section):
+    g, h = section
+    assert np.all(g.volumes() > 0)
+    assert edge_lengths(g.points, g.cells).max() <= 1.5 * h
+    f = g.fibres
+    assert np.allclose(np.linalg.norm(f, axis=1), 1.0)
+    x = g.points[g.cells]
+    E = np.stack([x[:, 1] - x[:, 0], x[:, 2] - x[:, 1], x[:, 0] - x[:, 2]], axis=1)
+    E /= np.linalg.norm(E, axis=2, keepdims=True)
+    best = np.abs(np.einsum("nkd,nd->nk", E, f)).max(axis=1)   # the arc-wise edge
+    # a chord of length ~h turns by ~h kappa; kappa_max = R / H^2 at the margin
+    assert np.arccos(best.min()) < 0.5 * h * R / H**2
+
+
+def test_section_muscle_theta_arc(section):
+    g, _ = section
+    c = g.centroids()
+    assert np.all(g.theta[c[:, 0] > 0] == 0.0) and np.all(g.theta[c[:, 0] < 0] == np.pi)
+    u = g.arc_fraction
+    assert u.min() > 0 and u.max() < 1
+    assert np.all((u < 0.5) == (c[:, 0] > 0))
+    # muscle: within F of the margin-to-apex arc from either margin (u <= F/2 or u >= 1 - F/2)
+    assert np.all((u[g.muscle] <= F / 2 + 1e-9) | (u[g.muscle] >= 1 - F / 2 - 1e-9))
+    assert np.all(g.element_data["xi"][g.muscle] >= 0.5)
+    assert g.muscle[c[:, 0] > 0].sum() == g.muscle[c[:, 0] < 0].sum() > 0
+    m = g.margin_nodes
+    assert np.allclose(g.points[m["theta0"]], [R - T_M / 2, 0])
+    assert np.allclose(g.points[m["thetapi"]], [-(R - T_M / 2), 0])
+    assert np.allclose(g.points[g.apex], [0, H])
+
+
+def test_section_mirror_symmetric(section):
+    g, _ = section
+    mirrored = g.points * [-1.0, 1.0]
+    dist, perm = cKDTree(g.points).query(mirrored)
+    assert dist.max() < 1e-12 * R
+    assert np.unique(perm).size == g.n_nodes
+    key = lambda cells: {tuple(sorted(c)): i for i, c in enumerate(cells)}
+    orig = key(g.cells)
+    img = [orig.get(tuple(sorted(perm[c]))) for c in g.cells]
+    assert None not in img
+    img = np.array(img)
+    assert np.array_equal(g.muscle, g.muscle[img])
+    assert np.allclose(np.abs(np.einsum("nd,nd->n", g.fibres * [-1.0, 1.0], g.fibres[img])), 1.0)
+    assert np.allclose(g.theta + g.theta[img], np.pi)
+    assert np.allclose(g.arc_fraction + g.arc_fraction[img], 1.0)
+
+
+# ---------------------------------------------------------------- ring
+
+def test_ring(annulus):
+    g = annulus
+    h = R / 32
+    assert np.all(g.volumes() > 0)
+    ro, ri = R + T_M / 2, R - T_M / 2
+    assert g.volume() == pytest.approx(np.pi * (ro**2 - ri**2), rel=1e-3)
+    assert edge_lengths(g.points, g.cells).max() <= 1.5 * h
+    c = g.centroids()
+    e_r = c / np.linalg.norm(c, axis=1, keepdims=True)
+    assert np.allclose(np.linalg.norm(g.fibres, axis=1), 1.0)
+    assert np.abs(np.einsum("nd,nd->n", g.fibres, e_r)).max() < 1e-12
+    assert np.allclose(g.theta, np.arctan2(c[:, 1], c[:, 0]))
+    assert g.muscle.all()
+    m = g.margin_nodes
+    p = g.points[m["index"]]
+    assert np.allclose(np.linalg.norm(p, axis=1), R)
+    assert np.allclose(np.cos(np.arctan2(p[:, 1], p[:, 0]) - m["angle"]), 1.0)
+    assert np.allclose(g.points[m["thetapi"]], [-R, 0], atol=1e-15)
+    # symmetric under x -> -x and y -> -y
+    for s in ([-1.0, 1.0], [1.0, -1.0]):
+        dist, perm = cKDTree(g.points).query(g.points * s)
+        assert dist.max() < 1e-12 * R
+        cells = {tuple(sorted(c)) for c in g.cells}
+        assert {tuple(sorted(perm[c])) for c in g.cells} == cells
+
+
+def test_ring_muscle_fraction():
+    g = ring(radius=R, thickness=T_M, h=R / 64, muscle_fraction=0.5)
+    r = np.linalg.norm(g.centroids(), axis=1)
+    assert np.all(r[g.muscle] < R) and np.all(r[~g.muscle] > R)
