@@ -25,6 +25,8 @@ def _cmd_run(args) -> int:
             case = load_case(args.case, overrides)
             out = Path(args.out or Path("runs") / case["case.name"])
         if args.threads is not None:
+            if args.threads < 0:
+                raise CaseError(["--threads: must be >= 0 (0 = all cores)"])
             case.data["backend"]["threads"] = args.threads
         sim = Simulation(case, out, resume=bool(args.resume), overwrite=args.overwrite,
                          progress=False if args.quiet else None)

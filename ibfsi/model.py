@@ -60,8 +60,8 @@ class FSIModel:
             self.fluid.step(self.state, dt, None, want_pressure)
         else:
             self.ib.step(self.state, self.t, dt, want_pressure)
-        self.t += dt
         self.steps += 1
+        self.t = self.steps * dt  # no accumulated round-off in the clock (dt is uniform)
 
     def health(self, dt: float) -> str | None:
         """None if the state is fine, else the reason to stop (NaN, CFL, inverted element)."""

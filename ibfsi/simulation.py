@@ -51,10 +51,10 @@ class Simulation:
         self.case = case
         self.out = Path(out_dir)
         self.resume = resume
-        self._check_run_dir(overwrite)
         from .stability import check_time_step
 
-        check_time_step(case)
+        check_time_step(case)  # before the run directory is touched
+        self._check_run_dir(overwrite)
         self.backend = backend.init(case["backend.arch"], case["backend.precision"],
                                     case["backend.threads"])
         n = max(1, math.ceil(case["time.t_end"] / case["time.dt"] - 1e-9))
@@ -74,6 +74,14 @@ class Simulation:
         self.progress = case["output.progress"] if progress is None else progress
         self.wall_before = 0.0
         self.started = output.now_iso()
+        self.case_file = case.source
+        self.resumed: list[str] = []
+        if resume and (self.out / "manifest.json").exists():
+            # a resumed run keeps its original start time and case file (the base of relative paths)
+            prev = output.read_json(self.out / "manifest.json")
+            self.started = prev.get("started") or self.started
+            self.case_file = prev.get("case_file") or self.case_file
+            self.resumed = list(prev.get("resumed") or []) + [output.now_iso()]
         self._stop_signal = None
         self.mesh_series = None
         self.recorder = None
@@ -104,8 +112,10 @@ class Simulation:
             "python": sys.version.split()[0],
             "started": self.started,
             "ended": ended,
+            "resumed": self.resumed,
             "status": status,
-            "case_file": self.case.source,
+            "case_file": self.case_file,
+            "case": self.case.data,
             "steps_total": self.n_steps,
             "dt_used": self.dt,
         }

@@ -32,10 +32,7 @@ class ImmersedBody:
         self.force = np.zeros_like(self.x)
         self.tension = np.zeros(mesh.n_elements, dtype=self.dtype)
         self.min_J = 1.0
-        from ..coupling.points import TransferPoints
-
-        self.transfer = TransferPoints(mesh.points, mesh.cells, grid, kernel=kernel,
-                                       mode=transfer, point_density=point_density)
+        self.transfer = _NodalShim(grid, kernel)
         self.volume0 = mesh.volume()
 
     # -------------------------------------------------------------- physics
@@ -85,3 +82,15 @@ class ImmersedBody:
     def load_state_arrays(self, arrays: dict):
         self.x[...] = arrays["x"]
         self.velocity[...] = arrays["velocity"]
+
+
+class _NodalShim:
+    def __init__(self, grid, kernel):
+        from ..coupling.transfer import Transfer
+        self.t = Transfer(grid, kernel)
+
+    def nodes_to_grid(self, F, x, f):
+        self.t.spread(F, x, f, accumulate=True)
+
+    def grid_to_nodes(self, u, x, out):
+        self.t.interpolate(u, x, out)

@@ -103,12 +103,49 @@ def bspline3_ti(r):
     return v
 
 
+# Closed forms of all W weights of a point at lattice coordinate s (nodes at the integers),
+# one square root per axis instead of W: returns the lowest node index
+# ``base = floor(s - W/2) + 1`` and ``w[k] = phi(base + k - s)``.  Same values as ``phi``
+# (to rounding); derived by substituting ``r = base + k - s`` into the piecewise formulas.
+
+
+@ti.func
+def ib4_weights(s):
+    fl = ti.floor(s)
+    t = s - fl  # in [0, 1)
+    q = ti.sqrt(ti.max(1.0 + 4.0 * t - 4.0 * t * t, 0.0))
+    w = ti.Vector([3.0 - 2.0 * t - q, 3.0 - 2.0 * t + q, 1.0 + 2.0 * t + q, 1.0 + 2.0 * t - q]) / 8.0
+    return ti.cast(fl, ti.i32) - 1, w
+
+
+@ti.func
+def ib3_weights(s):
+    c = ti.floor(s + 0.5)
+    t = s - c  # in [-1/2, 1/2)
+    q = ti.sqrt(ti.max(1.0 - 3.0 * t * t, 0.0))
+    w = ti.Vector([(2.0 - 3.0 * t - q) / 6.0, (1.0 + q) / 3.0, (2.0 + 3.0 * t - q) / 6.0])
+    return ti.cast(c, ti.i32) - 1, w
+
+
+@ti.func
+def bspline3_weights(s):
+    fl = ti.floor(s)
+    t = s - fl  # in [0, 1)
+    m = 1.0 - t
+    w = ti.Vector([m * m * m / 6.0, 2.0 / 3.0 - t * t + 0.5 * t * t * t,
+                   2.0 / 3.0 - m * m + 0.5 * m * m * m, t * t * t / 6.0])
+    return ti.cast(fl, ti.i32) - 1, w
+
+
 # --------------------------------------------------------------------------- registry
 
 
 @dataclass(frozen=True)
 class DeltaKernel:
     """A 1D IB kernel: support ``W`` cells, NumPy and Taichi versions of ``phi``.
+
+    ``weights_ti(s)`` (Taichi) gives ``(base, w)`` with ``w[k] = phi(base + k - s)`` for the
+    ``W`` lattice nodes ``base .. base + W - 1`` around lattice coordinate ``s``.
 
     ``sum_sq`` is the constant of the sum-of-squares condition, ``None`` where the
     kernel does not satisfy one.
@@ -118,6 +155,7 @@ class DeltaKernel:
     support: int
     phi: Callable
     phi_ti: Callable
+    weights_ti: Callable
     sum_sq: float | None
     reference: str
 
@@ -135,9 +173,9 @@ class DeltaKernel:
 
 
 KERNELS: dict[str, DeltaKernel] = {
-    "ib4": DeltaKernel("ib4", 4, ib4, ib4_ti, 3.0 / 8.0, "Peskin 2002, Acta Numerica 11:479, eq. 6.27"),
-    "ib3": DeltaKernel("ib3", 3, ib3, ib3_ti, 1.0 / 2.0, "Roma, Peskin & Berger 1999, JCP 153:509"),
-    "bspline3": DeltaKernel("bspline3", 4, bspline3, bspline3_ti, None,
+    "ib4": DeltaKernel("ib4", 4, ib4, ib4_ti, ib4_weights, 3.0 / 8.0, "Peskin 2002, Acta Numerica 11:479, eq. 6.27"),
+    "ib3": DeltaKernel("ib3", 3, ib3, ib3_ti, ib3_weights, 1.0 / 2.0, "Roma, Peskin & Berger 1999, JCP 153:509"),
+    "bspline3": DeltaKernel("bspline3", 4, bspline3, bspline3_ti, bspline3_weights, None,
                             "cubic B-spline, IBAMR BSPLINE_3 (Griffith)"),
 }
 

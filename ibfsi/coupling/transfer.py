@@ -201,19 +201,18 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
     def spread_colour(F: ti.types.ndarray(), X: ti.types.ndarray(), f: ti.types.ndarray(),
                       perm: ti.types.ndarray(), start: ti.types.ndarray(),
                       inv_h: vreal, n: vint, strides: vint, ntot: ti.i32, inv_vol: real,
-                      nbhalf: vint, bstrides: vint, nhalf: ti.i32):
-        for colour in ti.static(range(2 ** dim)):
-            for jb in range(nhalf):
-                rem = jb
-                bl = 0
-                for b in ti.static(range(dim)):
-                    m = rem % nbhalf[b]
-                    rem = rem // nbhalf[b]
-                    bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
-                for i in range(start[bl], start[bl + 1]):
-                    q = perm[i]
-                    spread_point(f, load(X, q), load(F, q) * inv_vol, inv_h, n, strides, ntot,
-                                 False)
+                      nbhalf: vint, bstrides: vint, nhalf: ti.i32, colour: ti.i32):
+        """One colour: its blocks in parallel, the points of a block serially."""
+        for jb in range(nhalf):
+            rem = jb
+            bl = 0
+            for b in ti.static(range(dim)):
+                m = rem % nbhalf[b]
+                rem = rem // nbhalf[b]
+                bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
+            for i in range(start[bl], start[bl + 1]):
+                q = perm[i]
+                spread_point(f, load(X, q), load(F, q) * inv_vol, inv_h, n, strides, ntot, False)
 
     ns = SimpleNamespace(interpolate=interpolate, spread_atomic=spread_atomic,
                          sort_blocks=sort_blocks, spread_colour=spread_colour,
@@ -336,7 +335,9 @@ class Transfer:
             ns.sort_blocks(X, s["blk"], s["start"], s["cursor"], s["perm"], self._inv_h, self._n,
                            self._nb, self._bstrides)
             nbhalf = tuple(v // 2 for v in self._nb)
-            ns.spread_colour(F, X, ff, s["perm"], s["start"], self._inv_h, self._n,
-                             self._strides, self._ntot, inv_vol, nbhalf, self._bstrides,
-                             self._nblocks // 2 ** self.dim)
+            nhalf = self._nblocks // 2 ** self.dim
+            for colour in range(2 ** self.dim):
+                ns.spread_colour(F, X, ff, s["perm"], s["start"], self._inv_h, self._n,
+                                 self._strides, self._ntot, inv_vol, nbhalf, self._bstrides,
+                                 nhalf, colour)
         return f

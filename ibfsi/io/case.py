@@ -96,6 +96,8 @@ def _check_value(spec: Key, value: Any) -> tuple[Any, str | None]:
             if isinstance(value, float):
                 if not value.is_integer():
                     return value, f"expected an integer, got {value!r}"
+                if not -_INT_LIMIT < value < _INT_LIMIT:
+                    return value, f"{value!r} is out of range"
                 value = int(value)
         else:
             value = float(value)
@@ -116,6 +118,8 @@ def _check_value(spec: Key, value: Any) -> tuple[Any, str | None]:
             if kind == "ints":
                 if isinstance(v, float) and not v.is_integer():
                     return value, f"expected integers, got {v!r}"
+                if not -_INT_LIMIT < v < _INT_LIMIT:
+                    return value, f"entry {v!r} is out of range"
                 v = int(v)
             else:
                 v = float(v)
@@ -161,7 +165,7 @@ def parse_override(text: str) -> tuple[str, Any]:
 def apply_overrides(doc: dict, overrides: dict[str, Any]) -> dict:
     doc = copy.deepcopy(doc)
     for dotted, value in overrides.items():
-        parts = dotted.split(".")
+        parts = [part.strip() for part in dotted.split(".")]
         if len(parts) != 2:
             raise CaseError([f"override {dotted}: expected section.key"])
         sec = doc.setdefault(parts[0], {})

@@ -116,7 +116,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "diagnostics": {
         "circulation_delay": Key("float", 0.5, "circulation measured this long after the wave reaches the far side", unit="s", min=0),
-        "arrival_threshold": Key("float", 0.1, "wave arrival: fraction of the stressed sector's own peak displacement", gt=0, max=1),
+        "arrival_threshold": Key("float", 0.05, "wave arrival: fraction of the peak margin displacement of the run", gt=0, max=1),
         "probe_every": Key("int", 1, "steps between wave-arrival probes", min=1),
     },
 }

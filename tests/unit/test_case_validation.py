@@ -1,0 +1,521 @@
+"""Case validation (issue 5): every malformed case fails early with its own message.
+
+* A table of malformed cases: each is a small edit of a valid case and must give
+  ``case.toml: [section] key: <gist>`` -- the section, the key and what is wrong.
+* TOML syntax errors, ``--set`` override parsing and ``ibfsi run`` on a bad case
+  (non-zero exit, the message on stderr, no traceback, no run directory created).
+* A hypothesis property: random documents, random values and random text fed to
+  the loader give a ``Case`` or a ``CaseError`` -- never another exception -- and a
+  resolved case survives its own ``case.toml`` round trip (what ``--resume`` reads).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import tomli_w
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ibfsi.io.case import Case, CaseError, apply_overrides, loads_case, parse_override, validate
+from ibfsi.io.schema import SCHEMA
+from ibfsi.stability import check_time_step
+
+TWO_PI = 6.283185307179586
+DELETE = object()
+
+# ---------------------------------------------------------------- valid base cases
+TG2 = {  # cases/taylor_green_2d.toml at 32^2
+    "case": {"name": "tg2"},
+    "grid": {"cells": [32, 32], "length": [TWO_PI, TWO_PI]},
+    "fluid": {"density": 1.0, "viscosity": 0.01, "initial": "taylor_green", "amplitude": 1.0,
+              "background_velocity": [1.0, 0.5]},
+    "time": {"t_end": 1.0, "dt": 0.01},
+}
+RING2 = {  # an activated annulus in a unit box
+    "grid": {"cells": [32, 32], "length": [1.0, 1.0]},
+    "fluid": {"density": 1.0, "viscosity": 0.01},
+    "time": {"t_end": 1.0, "dt": 1e-4},
+    "body": {"shape": "annulus", "inner_radius": 0.1, "outer_radius": 0.2},
+    "material": {"shear_modulus": 10.0},
+    "activation": {"pattern": "uniform", "tension": 1.0},
+}
+BALL3 = {  # a passive ball in a 3D box
+    "grid": {"cells": [16, 16, 16], "length": [1.0, 1.0, 1.0]},
+    "fluid": {"density": 1.0, "viscosity": 0.01},
+    "time": {"t_end": 1.0, "dt": 1e-3},
+    "body": {"shape": "ball", "radius": 0.2},
+    "material": {"shear_modulus": 1.0},
+}
+BELL2 = {  # a 2D bell section
+    "grid": {"cells": [32, 32], "length": [1.0, 1.0]},
+    "fluid": {"density": 1.0, "viscosity": 0.01},
+    "time": {"t_end": 1.0, "dt": 1e-3},
+    "body": {"shape": "bell_section", "radius": 0.2, "muscle_fraction": 0.5},
+    "material": {"shear_modulus": 1.0},
+    "activation": {"pattern": "bidirectional", "tension_ratio": 0.5},
+}
+BASES = {"tg2": TG2, "ring2": RING2, "ball3": BALL3, "bell2": BELL2}
+
+
+def load(doc) -> Case:
+    """What ``ibfsi run`` does before allocating anything: validate, then the dt check."""
+    case = validate(doc)
+    check_time_step(case)
+    return case
+
+
+def edited(base: dict, edits: dict) -> dict:
+    """``edits`` maps "section.key" (or "section") to a new value or DELETE."""
+    doc = copy.deepcopy(base)
+    for dotted, value in edits.items():
+        if "." not in dotted:
+            if value is DELETE:
+                doc.pop(dotted)
+            else:
+                doc[dotted] = value
+            continue
+        sec, key = dotted.split(".", 1)
+        if value is DELETE:
+            doc[sec].pop(key)
+        else:
+            doc.setdefault(sec, {})[key] = value
+    return doc
+
+
+@pytest.mark.parametrize("name", sorted(BASES))
+def test_base_cases_are_valid(name):
+    case = load(copy.deepcopy(BASES[name]))
+    assert isinstance(case, Case)
+
+
+# ---------------------------------------------------------------- the table
+# (id, base, edits, section, key (None: a section-level message), gist substrings, #messages)
+BAD = [
+    # unknown names, with suggestions
+    ("unknown-key-suggest", "tg2", {"fluid.viscocity": 0.1}, "fluid", "viscocity",
+     ["unknown key", "did you mean 'viscosity'?", "keys of [fluid] are:"], 1),
+    ("unknown-key-suggest-cells", "tg2", {"grid.cell": [8, 8]}, "grid", "cell",
+     ["unknown key", "did you mean 'cells'?"], 1),
+    ("unknown-key-no-suggestion", "tg2", {"time.zzzz": 1}, "time", "zzzz",
+     ["unknown key;", "keys of [time] are: t_end, dt"], 1),
+    ("unknown-section", "tg2", {"fluids": {"density": 1.0}}, "fluids", None,
+     ["unknown section", "did you mean 'fluid'?", "sections are: case, backend, grid"], 1),
+    ("section-not-a-table", "tg2", {"time": 3}, "time", None, ["expected a table, got int"], None),
+    # wrong types
+    ("string-for-float", "tg2", {"fluid.viscosity": "0.01"}, "fluid", "viscosity",
+     ["expected a number, got str '0.01'"], 1),
+    ("float-for-int-cells", "tg2", {"grid.cells": [32.5, 32]}, "grid", "cells",
+     ["expected integers, got 32.5"], 1),
+    ("float-for-int-key", "tg2", {"fluid.wavenumber": 1.5}, "fluid", "wavenumber",
+     ["expected an integer, got 1.5"], 1),
+    ("string-for-int", "tg2", {"backend.threads": "2"}, "backend", "threads",
+     ["expected a number, got str '2'"], 1),
+    ("bool-for-float", "tg2", {"fluid.density": True}, "fluid", "density",
+     ["expected a number, got bool True"], 1),
+    ("bool-in-list", "tg2", {"grid.length": [True, TWO_PI]}, "grid", "length",
+     ["expected a list of numbers, got an entry True"], 1),
+    ("int-for-bool", "tg2", {"time.allow_unstable_dt": 1}, "time", "allow_unstable_dt",
+     ["expected true or false, got 1"], 1),
+    ("int-for-string", "tg2", {"case.name": 3}, "case", "name", ["expected a string, got int 3"], 1),
+    ("scalar-for-list", "tg2", {"grid.cells": 32}, "grid", "cells",
+     ["expected a list of numbers, got int 32"], 1),
+    ("table-for-float", "tg2", {"time.dt": {"value": 0.01}}, "time", "dt",
+     ["expected a number, got dict"], 1),
+    # out of range
+    ("zero-cells", "tg2", {"grid.cells": [0, 32]}, "grid", "cells", ["must be >= 4, got 0"], 1),
+    ("negative-cells", "tg2", {"grid.cells": [-8, 32]}, "grid", "cells", ["must be >= 4, got -8"], 1),
+    ("negative-viscosity", "tg2", {"fluid.viscosity": -0.1}, "fluid", "viscosity",
+     ["must be >= 0, got -0.1"], 1),
+    ("zero-density", "tg2", {"fluid.density": 0.0}, "fluid", "density", ["must be > 0, got 0.0"], 1),
+    ("negative-length", "tg2", {"grid.length": [-1.0, TWO_PI]}, "grid", "length",
+     ["must be > 0, got -1.0"], 1),
+    ("zero-dt", "tg2", {"time.dt": 0.0}, "time", "dt", ["must be > 0, got 0.0"], 1),
+    ("negative-dt", "tg2", {"time.dt": -0.01}, "time", "dt", ["must be > 0, got -0.01"], 1),
+    ("dt-above-t_end", "tg2", {"time.dt": 2.0, "time.allow_unstable_dt": True}, "time", "dt",
+     ["dt = 2 s is longer than t_end = 1 s"], 1),
+    ("negative-threads", "tg2", {"backend.threads": -1}, "backend", "threads", ["must be >= 0, got -1"], 1),
+    ("pacemaker-angle", "ring2", {"activation.pacemaker_angle": 10.0}, "activation", "pacemaker_angle",
+     ["must be <= 6.28319, got 10.0"], 1),
+    ("sector-fraction", "ring2", {"activation.sector_fraction": 1.5}, "activation", "sector_fraction",
+     ["must be <= 1, got 1.5"], 1),
+    ("huge-int", "tg2", {"fluid.seed": 10 ** 30}, "fluid", "seed", ["is out of range"], 1),
+    ("huge-float-for-int", "tg2", {"backend.threads": 1e19}, "backend", "threads", ["is out of range"], 1),
+    ("huge-int-in-list", "tg2", {"grid.cells": [32, 10 ** 400]}, "grid", "cells",
+     ["entry", "is out of range"], 1),
+    # NaN / inf
+    ("nan-density", "tg2", {"fluid.density": math.nan}, "fluid", "density", ["must be finite, got nan"], 1),
+    ("inf-t_end", "tg2", {"time.t_end": math.inf}, "time", "t_end", ["must be finite, got inf"], 1),
+    ("inf-int", "tg2", {"fluid.wavenumber": math.inf}, "fluid", "wavenumber", ["must be finite, got inf"], 1),
+    ("-inf-in-list", "tg2", {"grid.length": [-math.inf, TWO_PI]}, "grid", "length",
+     ["entries must be finite, got -inf"], 1),
+    ("nan-in-int-list", "tg2", {"grid.cells": [math.nan, 32]}, "grid", "cells",
+     ["entries must be finite, got nan"], 1),
+    # lengths and dimensions
+    ("four-cells", "tg2", {"grid.cells": [8, 8, 8, 8]}, "grid", "cells", ["expected 2 or 3 entries, got 4"], 1),
+    ("length-count-mismatch", "tg2", {"grid.length": [TWO_PI] * 3}, "grid", "length",
+     ["has 3 entries but grid.cells has 2"], 1),
+    ("background-3-in-2d", "tg2", {"fluid.background_velocity": [1.0, 0.5, 0.0]}, "fluid",
+     "background_velocity", ["has 3 entries for a 2D grid"], 1),
+    ("center-3-in-2d", "ring2", {"body.center": [0.5, 0.5, 0.5]}, "body", "center",
+     ["has 3 entries for a 2D grid"], 1),
+    ("center-2-in-3d", "ball3", {"body.center": [0.5, 0.5]}, "body", "center",
+     ["has 2 entries for a 3D grid"], 1),
+    ("stretch-2-in-3d", "ball3", {"body.initial_stretch": [1.2, 0.8]}, "body", "initial_stretch",
+     ["has 2 entries for a 3D grid"], 1),
+    ("semi-axes-2-in-3d", "ball3", {"body.shape": "ellipsoid", "body.semi_axes": [0.1, 0.2]}, "body",
+     "semi_axes", ["has 2 entries for a 3D grid"], 1),
+    ("3d-body-in-2d-grid", "ring2", {"body.shape": "ball", "body.radius": 0.2,
+                                     "activation.pattern": "none"}, "body", "shape",
+     ["'ball' is a 3D body but the grid is 2D", "2D shapes: disk, annulus"], 1),
+    ("2d-body-in-3d-grid", "ball3", {"body.shape": "disk"}, "body", "shape",
+     ["'disk' is a 2D body but the grid is 3D", "3D shapes: ball"], 1),
+    ("odd-cells-taylor-green", "tg2", {"grid.cells": [33, 32]}, "grid", "cells",
+     ["Taylor-Green initial field needs even cell counts"], 1),
+    # the body in the box
+    ("body-outside-box", "ring2", {"body.center": [0.1, 0.5]}, "body", "center",
+     ["the body spans", "along axis 0", "outside the box [0, 1] m"], 1),
+    ("body-larger-than-box", "ball3", {"body.radius": 0.6}, "body", "center",
+     ["outside the box [0, 1] m"], 1),
+    ("stretched-body-outside", "ring2", {"body.initial_stretch": [1.0, 3.0]}, "body", "center",
+     ["along axis 1", "outside the box"], 1),
+    # required keys
+    ("missing-density", "tg2", {"fluid.density": DELETE}, "fluid", "density",
+     ["is required", "fluid density rho", "kg/m^3"], 1),
+    ("missing-dt", "tg2", {"time.dt": DELETE}, "time", "dt", ["is required (time step, s)"], 1),
+    ("missing-grid", "tg2", {"grid": DELETE}, "grid", "cells", ["is required"], 2),
+    ("missing-radius-for-shape", "ring2", {"body.outer_radius": DELETE}, "body", "outer_radius",
+     ["is required for shape = 'annulus'"], 1),
+    ("missing-shear-modulus", "ball3", {"material.shear_modulus": DELETE}, "material", "shear_modulus",
+     ["is required when the case has a body"], 1),
+    # choices
+    ("bad-precision", "tg2", {"backend.precision": "f16"}, "backend", "precision",
+     ["'f16' is not allowed; allowed values: f64, f32"], 1),
+    ("bad-arch-suggest", "tg2", {"backend.arch": "cdua"}, "backend", "arch",
+     ["'cdua' is not allowed", "allowed values: cpu, cuda", "did you mean 'cuda'?"], 1),
+    ("bad-shape", "ring2", {"body.shape": "donut"}, "body", "shape",
+     ["'donut' is not allowed; allowed values: disk, annulus"], 1),
+    # activation
+    ("activation-without-body", "tg2", {"activation.pattern": "uniform", "activation.tension": 1.0},
+     "activation", "pattern", ["'uniform' needs a body", "shape is 'none'"], 1),
+    ("activation-without-tension", "ring2", {"activation.tension": DELETE}, "activation", "tension",
+     ["give exactly one of tension (Pa) and tension_ratio"], 1),
+    ("activation-both-tensions", "ring2", {"activation.tension_ratio": 0.1}, "activation", "tension",
+     ["give exactly one of tension (Pa) and tension_ratio"], 1),
+    ("activation-without-fibres", "ball3", {"activation.pattern": "uniform", "activation.tension": 1.0},
+     "activation", "pattern", ["needs fibres; shape 'ball' has none"], 1),
+    ("sector-on-bell-section", "bell2", {"activation.pattern": "sector"}, "activation", "pattern",
+     ["'sector' needs an azimuth"], 1),
+    # shape geometry
+    ("inner-above-outer", "ring2", {"body.inner_radius": 0.3}, "body", "inner_radius",
+     ["must be smaller than outer_radius (0.2 m)"], 1),
+    ("inner-equals-outer", "ring2", {"body.inner_radius": 0.2}, "body", "inner_radius",
+     ["must be smaller than outer_radius"], 1),
+    ("muscle-fraction-above-1", "bell2", {"body.muscle_fraction": 1.5}, "body", "muscle_fraction",
+     ["must be <= 1, got 1.5"], 1),
+    ("muscle-fraction-zero", "bell2", {"body.muscle_fraction": 0.0}, "body", "muscle_fraction",
+     ["must be > 0, got 0.0"], 1),
+    ("muscle-fraction-not-bell", "ring2", {"body.muscle_fraction": 0.5}, "body", "muscle_fraction",
+     ["applies to bell shapes only, not 'annulus'"], 1),
+    ("bell-apex-too-thick", "bell2", {"body.height": 0.1, "body.apex_thickness": 0.15}, "body",
+     "apex_thickness", ["must be smaller than the bell height (0.1 m)"], 1),
+    ("bell-implausible-height", "bell2", {"body.height": 0.5}, "body", "height",
+     ["implausibly large for a bell of radius 0.2 m"], 1),
+    # the stability estimate (ibfsi.stability.check_time_step)
+    ("dt-above-advective-estimate", "tg2", {"time.dt": 0.5}, "time", "dt",
+     ["0.5 s exceeds the stability estimate", "advection", "time.allow_unstable_dt = true"], 1),
+    ("dt-above-elastic-estimate", "ring2", {"time.dt": 1e-2}, "time", "dt",
+     ["exceeds the stability estimate", "elastic waves", "time.allow_unstable_dt = true"], 1),
+]
+
+
+@pytest.mark.parametrize("name, base, edits, sec, key, gist, count", BAD, ids=[b[0] for b in BAD])
+def test_malformed_case_message(name, base, edits, sec, key, gist, count):
+    doc = edited(BASES[base], edits)
+    with pytest.raises(CaseError) as exc:
+        load(doc)
+    msgs = exc.value.messages
+    prefix = f"case.toml: [{sec}] {key}: " if key else f"case.toml: [{sec}]: "
+    hits = [m for m in msgs if m.startswith(prefix)]
+    assert hits, f"no message starts with {prefix!r}: {msgs}"
+    assert any(all(g in m for g in gist) for m in hits), f"{gist} not in {hits}"
+    if count is not None:
+        assert len(msgs) == count, msgs
+    assert str(exc.value) == "\n".join(msgs)
+
+
+def test_table_is_large_enough():
+    assert len(BAD) >= 25
+
+
+def test_all_problems_are_reported_at_once():
+    doc = edited(TG2, {"fluid.viscosity": -1.0, "grid.cell": [8, 8], "backend.precision": "f16"})
+    with pytest.raises(CaseError) as exc:
+        validate(doc)
+    text = str(exc.value)
+    assert "[fluid] viscosity: must be >= 0" in text
+    assert "[grid] cell: unknown key" in text
+    assert "[backend] precision: 'f16' is not allowed" in text
+    assert len(exc.value.messages) == 3
+
+
+def test_allow_unstable_dt_accepts_a_large_step():
+    case = load(edited(TG2, {"time.dt": 0.5, "time.allow_unstable_dt": True}))
+    assert case["time.dt"] == 0.5
+
+
+def test_message_names_the_source_file():
+    with pytest.raises(CaseError) as exc:
+        validate(edited(TG2, {"fluid.viscosity": -1.0}), source="cases/x.toml")
+    assert exc.value.messages == ["cases/x.toml: [fluid] viscosity: must be >= 0, got -1.0"]
+
+
+def test_defaults_are_filled_and_types_coerced():
+    case = load(edited(TG2, {"fluid.density": 1, "grid.cells": [32.0, 32]}))
+    assert case["fluid.density"] == 1.0 and isinstance(case["fluid.density"], float)
+    assert case["grid.cells"] == [32, 32] and all(type(n) is int for n in case["grid.cells"])
+    assert case["backend.precision"] == "f64"
+    assert case["time.allow_unstable_dt"] is False
+    for sec, keys in SCHEMA.items():
+        assert set(case.data[sec]) == set(keys)
+
+
+# ---------------------------------------------------------------- TOML text
+GOOD_TEXT = """
+[grid]
+cells = [32, 32]
+length = [6.283185307179586, 6.283185307179586]
+[fluid]
+density = 1.0
+viscosity = 0.01
+[time]
+t_end = 1.0
+dt = 0.01
+"""
+
+BAD_TEXT = [
+    ("unclosed-table-header", "[grid\ncells = [8, 8]\n", "not valid TOML"),
+    ("unterminated-array", "[grid]\ncells = [8, 8\n", "not valid TOML"),
+    ("duplicate-key", GOOD_TEXT + "[time]\ndt = 0.1\n", "not valid TOML"),
+    ("bare-word-value", "[fluid]\ndensity = one\n", "not valid TOML"),
+    ("invalid-date", "[case]\nname = 1979-02-30\n", "not valid TOML"),
+    ("over-long-integer", "[fluid]\nseed = 1" + "0" * 5000 + "\n", "not valid TOML"),
+    ("nested-too-deeply", "a = " + "[" * 50000 + "\n", "nested too deeply"),
+    ("binary-garbage", b"\xff\xfe[grid]", "not UTF-8"),
+]
+
+
+@pytest.mark.parametrize("name, text, gist", BAD_TEXT, ids=[b[0] for b in BAD_TEXT])
+def test_toml_syntax_errors(name, text, gist):
+    with pytest.raises(CaseError) as exc:
+        loads_case(text, source="case.toml")
+    assert len(exc.value.messages) == 1
+    assert exc.value.messages[0].startswith("case.toml: ")
+    assert gist in exc.value.messages[0]
+
+
+def test_toml_text_is_validated():
+    assert loads_case(GOOD_TEXT)["grid.cells"] == [32, 32]
+    with pytest.raises(CaseError, match=r"case.toml: \[time\] dt: is required"):
+        loads_case(GOOD_TEXT.replace("dt = 0.01", ""))
+
+
+def test_load_case_unreadable_file(tmp_path):
+    from ibfsi.io.case import load_case
+
+    with pytest.raises(CaseError, match="cannot read"):
+        load_case(tmp_path / "missing.toml")
+    (tmp_path / "bin.toml").write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(CaseError, match="not UTF-8"):
+        load_case(tmp_path / "bin.toml")
+
+
+# ---------------------------------------------------------------- --set overrides
+@pytest.mark.parametrize("text, key, value", [
+    ("fluid.viscosity=1e-3", "fluid.viscosity", 1e-3),
+    ("grid.cells=[32,32]", "grid.cells", [32, 32]),
+    ("grid.length=[1, 2.5]", "grid.length", [1, 2.5]),
+    ("backend.threads=2", "backend.threads", 2),
+    ("time.allow_unstable_dt=true", "time.allow_unstable_dt", True),
+    ("case.name=my_run", "case.name", "my_run"),          # a bare string
+    ('case.name="a b"', "case.name", "a b"),              # a quoted string
+    ("case.description=a=b", "case.description", "a=b"),  # only the first '=' splits
+    (" fluid.viscosity = 0.5", "fluid.viscosity", 0.5),
+    ("time.t_end=inf", "time.t_end", math.inf),
+    ("fluid.seed=1" + "0" * 5000, "fluid.seed", "1" + "0" * 5000),  # not a TOML value: a string
+    ("case.name=1\nw = 2", "case.name", "1\nw = 2"),
+])
+def test_parse_override(text, key, value):
+    assert parse_override(text) == (key, value)
+
+
+@pytest.mark.parametrize("text", ["fluidviscosity=1", "fluid.viscosity", "=1", "viscosity=0.1"])
+def test_parse_override_rejects(text):
+    with pytest.raises(CaseError, match="expected section.key=value"):
+        parse_override(text)
+
+
+def test_apply_overrides():
+    doc = apply_overrides(TG2, {"grid.cells": [16, 16], "backend.threads": 1})
+    assert doc["grid"]["cells"] == [16, 16] and doc["backend"]["threads"] == 1
+    assert TG2["grid"]["cells"] == [32, 32]  # the input is not modified
+    with pytest.raises(CaseError, match="expected section.key"):
+        apply_overrides(TG2, {"fluid.a.b": 1})
+    with pytest.raises(CaseError, match=r"\[grid\] is not a table"):
+        apply_overrides({"grid": 3}, {"grid.cells": [8, 8]})
+
+
+def test_overrides_are_validated_like_the_file():
+    case = loads_case(GOOD_TEXT, overrides=dict([parse_override("grid.cells=[16,16]")]))
+    assert case["grid.cells"] == [16, 16]
+    with pytest.raises(CaseError) as exc:
+        loads_case(GOOD_TEXT, overrides=dict([parse_override("fluid.viscocity=0.1")]))
+    assert exc.value.messages[0].startswith("case.toml: [fluid] viscocity: unknown key (did you mean 'viscosity'?)")
+    with pytest.raises(CaseError, match=r"\[grid\] cells: expected a list of numbers, got str '32,32'"):
+        loads_case(GOOD_TEXT, overrides=dict([parse_override("grid.cells=32,32")]))
+
+
+# ---------------------------------------------------------------- the CLI
+def _cli(*args, cwd):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.run([sys.executable, "-m", "ibfsi.cli", "run", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=120, env=env)
+
+
+@pytest.mark.parametrize("edit, expected", [
+    ("viscosity = 0.01", "case.toml: [fluid] viscosity: must be >= 0, got -1.0"),
+    ("viscosity = 0.01\nviscocity = 1", "case.toml: [fluid] viscocity: unknown key (did you mean 'viscosity'?)"),
+    ("dt = 0.01", "case.toml: [time] dt: 0.5 s exceeds the stability estimate"),
+    ("[time]", "case.toml: not valid TOML"),
+])
+def test_cli_bad_case_exits_with_message(tmp_path, edit, expected):
+    text = GOOD_TEXT.replace("[fluid]", '[fluid]\ninitial = "taylor_green"')
+    replacement = {"viscosity = 0.01": "viscosity = -1.0",
+                   "viscosity = 0.01\nviscocity = 1": "viscosity = 0.01\nviscocity = 1",
+                   "dt = 0.01": "dt = 0.5", "[time]": "[time"}[edit]
+    text = text.replace(edit.split("\n")[0], replacement, 1)
+    (tmp_path / "case.toml").write_text(text)
+    r = _cli("case.toml", "--out", "run", "--quiet", cwd=tmp_path)
+    assert r.returncode == 3, r.stderr
+    assert expected in r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "run").exists()  # nothing written before validation passed
+
+
+def test_cli_bad_override_and_threads(tmp_path):
+    (tmp_path / "case.toml").write_text(GOOD_TEXT)
+    r = _cli("case.toml", "--out", "run", "--quiet", "--set", "grid.cells=[3,32]", cwd=tmp_path)
+    assert r.returncode == 3 and "case.toml: [grid] cells: must be >= 4, got 3" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = _cli("case.toml", "--out", "run", "--quiet", "--set", "gridcells=[32,32]", cwd=tmp_path)
+    assert r.returncode == 3 and "--set gridcells=[32,32]: expected section.key=value" in r.stderr
+    r = _cli("case.toml", "--out", "run", "--quiet", "--threads", "-1", cwd=tmp_path)
+    assert r.returncode == 3 and "--threads: must be >= 0" in r.stderr
+    r = _cli("missing.toml", "--out", "run", "--quiet", cwd=tmp_path)
+    assert r.returncode == 3 and "missing.toml: cannot read" in r.stderr
+    for r_ in (r,):
+        assert "Traceback" not in r_.stderr
+    assert not (tmp_path / "run").exists()
+
+
+# ---------------------------------------------------------------- property: never another exception
+SECTION_NAMES = list(SCHEMA)
+KEY_NAMES = sorted({k for keys in SCHEMA.values() for k in keys})
+CHOICES = sorted({c for keys in SCHEMA.values() for k in keys.values() for c in k.choices})
+
+names = st.one_of(st.sampled_from(SECTION_NAMES + KEY_NAMES), st.text(max_size=8))
+scalars = st.one_of(
+    st.integers(), st.integers(min_value=-3, max_value=70), st.sampled_from([2 ** 63, -(10 ** 30), 10 ** 400]),
+    st.floats(allow_nan=True, allow_infinity=True), st.floats(min_value=-1.0, max_value=8.0),
+    st.booleans(), st.text(max_size=8), st.sampled_from(CHOICES),
+)
+values = st.recursive(
+    scalars,
+    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(names, inner, max_size=3)),
+    max_leaves=8,
+)
+random_docs = st.dictionaries(names, st.one_of(st.dictionaries(names, values, max_size=6), values),
+                              max_size=6)
+
+
+@st.composite
+def edited_bases(draw):
+    """A valid case with random keys set to random (often plausible) values: reaches the cross checks."""
+    doc = copy.deepcopy(BASES[draw(st.sampled_from(sorted(BASES)))])
+    for _ in range(draw(st.integers(1, 4))):
+        sec = draw(st.sampled_from(sorted(doc)) | st.sampled_from(SECTION_NAMES))
+        key = draw(st.sampled_from(sorted(SCHEMA[sec])))
+        spec = SCHEMA[sec][key]
+        plausible = {
+            "float": st.floats(min_value=-0.5, max_value=2.0) | st.sampled_from([0.0, 1e-3, 1e300]),
+            "int": st.integers(-1, 40),
+            "bool": st.booleans(),
+            "str": st.sampled_from(spec.choices) if spec.choices else st.text(max_size=6),
+            "floats": st.lists(st.floats(min_value=-0.5, max_value=2.0), min_size=1, max_size=4),
+            "ints": st.lists(st.integers(-1, 40), min_size=1, max_size=4),
+        }[spec.kind]
+        doc.setdefault(sec, {})[key] = draw(plausible | values)
+    return doc
+
+
+overrides = st.dictionaries(st.one_of(st.sampled_from([f"{s}.{k}" for s in SCHEMA for k in SCHEMA[s]]),
+                                      st.text(max_size=10)), values, max_size=2)
+
+
+def _case_or_case_error(fn, *args, **kw):
+    try:
+        case = fn(*args, **kw)
+    except CaseError as e:
+        assert e.messages and all(isinstance(m, str) and m for m in e.messages)
+        return None
+    assert isinstance(case, Case)
+    try:
+        check_time_step(case)
+    except CaseError:
+        pass
+    # the resolved case is what case.toml in a run directory holds; --resume reads it back
+    again = loads_case(case.to_toml())
+    assert again.data == case.data
+    return case
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(doc=st.one_of(random_docs, edited_bases()), over=overrides)
+def test_property_random_documents(doc, over):
+    _case_or_case_error(validate, copy.deepcopy(doc))
+    try:
+        merged = apply_overrides(doc, over)
+    except CaseError:
+        return
+    _case_or_case_error(validate, merged)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(doc=st.one_of(random_docs, edited_bases()))
+def test_property_random_toml_documents(doc):
+    try:
+        text = tomli_w.dumps(doc)
+    except (TypeError, ValueError):  # not representable as TOML (e.g. a top-level scalar in a table)
+        text = "\n".join(f"{k!r} = {v!r}" for k, v in doc.items())
+    _case_or_case_error(loads_case, text)
+
+
+TOML_FRAGMENTS = st.sampled_from([
+    "[grid]", "[fluid]", "[time]", "[body]", "[[grid]]", "cells = [32, 32]", "length = [1.0, 1.0]",
+    "density = 1.0", "viscosity = 0.01", "t_end = 1.0", "dt = 0.01", "dt = nan", "dt = -inf",
+    "shape = 'annulus'", "inner_radius = 0.1", "outer_radius = 0.2", "x = {a = 1}", "cells = [",
+    'name = "', "= 3", "dt = 1979-05-27", "seed = 99999999999999999999999", "a.b.c = 1", "#",
+])
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(text=st.one_of(st.text(max_size=80), st.lists(st.one_of(TOML_FRAGMENTS, st.text(max_size=10)),
+                                                       max_size=12).map("\n".join)))
+def test_property_random_text(text):
+    _case_or_case_error(loads_case, text)
