@@ -9,29 +9,31 @@ and spreading of point forces ``F_q`` to a force density on the same faces (eq. 
 
     f_a(x) = sum_q F_{q,a} delta_h(x - X_q).
 
-With these weights spreading ``S`` is exactly the adjoint of interpolation ``J``:
-``<S F, u>_grid h^d = <F, J u>_points`` (Peskin 2002, sec. 4), so the pair conserves
-energy; with a kernel of zero first moment spreading conserves total force and torque.
+With these weights spreading ``S`` is exactly the adjoint of interpolation ``J``,
+``<S F, u>_grid h^d = <F, J u>_points``, so the pair transfers energy without loss
+(Peskin 2002, sec. 4); with a kernel of zero first moment spreading conserves total force
+and torque.  ``delta_h`` is a tensor product of 1D kernels (``ibfsi.coupling.delta``).
 
 Grid conventions are those of ``ibfsi.grid``: ``u_a[I]`` sits at ``x_a = I_a h_a``,
 ``x_b = (I_b + 1/2) h_b`` (b != a) on the periodic box ``[0, L)``; points may lie anywhere
-(they are wrapped periodically).
+(they are wrapped periodically).  Vector fields are handled as flat 1D views (in place).
 
-Implementation (all loops over points are Taichi parallel loops; the kernels are written
-once for d = 2 and 3 with static loops over the ``W^d`` support):
+Implementation.  Every loop over points is a Taichi parallel loop; one code path serves
+d = 2 and 3 (static loops over the ``W^d`` support, the contiguous axis innermost).
 
-* interpolation: a parallel loop over points, a gather per point; no atomics.
-* spreading, ``method="atomic"``: a parallel loop over points with atomic adds (the usual
-  GPU formulation).
-* spreading, ``method="colour"`` (CPU default): points are counting-sorted into blocks of
-  >= 5 cells per axis (an even number of blocks per axis); the 2^d colours of blocks are
-  processed one after the other, the blocks of one colour in parallel and the points of a
-  block serially, with plain (non-atomic) adds -- blocks of one colour are at least one
-  block apart, wider than the kernel support, so no two threads write the same face.
-  This is both faster on the CPU (no compare-and-swap loops, better cache reuse) and
-  deterministic (bit-identical results run to run).
+* Sorting (CPU default): points are counting-sorted by *block* (>= 5 cells per axis) and
+  copied into block order.  On random input this makes the grid accesses cache friendly
+  (measured 4-6x faster at 10^6 points on a 128^3 grid, sort included); the sort is stable,
+  hence deterministic.
+* Spreading ``"colour"`` (CPU default): after the sort the 2^d colours of blocks (even /
+  odd block index per axis) are processed one after the other, the blocks of a colour in
+  parallel and the points of a block serially, with plain (non-atomic) adds.  Blocks of one
+  colour are a whole block (>= 5 cells) apart and the support reaches at most 2 cells
+  beyond a point's cell, so no two threads write one face.  No compare-and-swap loops and
+  bit-identical results run to run.
+* Spreading ``"sorted"``: the sort, then atomic adds; ``"atomic"``: atomic adds in the
+  given point order (the usual GPU formulation, the default off the CPU).
 """
-
 
 import itertools
 from types import SimpleNamespace
@@ -43,36 +45,33 @@ from .. import backend
 from ..grid import Grid
 from .delta import DeltaKernel, get_kernel
 
-METHODS = ("auto", "atomic", "colour")
-_MIN_BLOCK = 5  # cells; the support reaches 2 cells either side of a point's cell (+1 rounding)
+METHODS = ("auto", "atomic", "sorted", "colour")
+_MIN_BLOCK = 5  # cells: the support reaches 2 cells beyond a point's cell, +1 for rounding
 _INDEX_LIMIT = 2**31 - 1
 
 _cache: dict = {}
 
 
 def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
-    """Taichi kernels for one (dimension, delta kernel, precision), built once and cached."""
+    """Taichi funcs and kernels for one (dimension, delta kernel, precision), cached."""
     key = (dim, kern.name, precision)
     if key in _cache:
         return _cache[key]
     real = ti.f64 if precision == "f64" else ti.f32
     W = kern.support
-    phi = kern.phi_ti
+    weights = kern.weights_ti
     vreal = ti.types.vector(dim, real)
     vint = ti.types.vector(dim, ti.i32)
-    # static stencil: all axes but the last in an outer unrolled loop (W^(d-1) <= 16 entries),
-    # the last (contiguous) axis in an inner unrolled loop of W.
+    # all axes but the last in an unrolled outer loop (W^(d-1) <= 16 entries), the last
+    # (contiguous) axis in an unrolled inner loop of W.
     outer = tuple(itertools.product(range(W), repeat=dim - 1))
     last = dim - 1
 
     @ti.func
     def axis_weights(s, n, stride):
-        """Weights phi(j - s) and flat offsets j*stride of the W lattice nodes near s."""
-        s = s - n * ti.floor(s / n)  # periodic wrap to [0, n)
-        fl = ti.floor(s - 0.5 * W)
-        base = ti.cast(fl, ti.i32) + 1
-        r0 = fl + 1.0 - s
-        w = ti.Vector([phi(r0 + k) for k in ti.static(range(W))], dt=real)
+        """Weights and flat offsets ``j*stride`` of the W lattice nodes j around s (periodic)."""
+        s = s - n * ti.floor(s / n)  # wrap to [0, n)
+        base, w = weights(s)
         o = ti.Vector([0] * W, dt=ti.i32)
         for k in ti.static(range(W)):
             j = base + k
@@ -85,8 +84,8 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
 
     @ti.func
     def point_weights(x, inv_h, n, strides):
-        """Per axis, weights/offsets on the integer lattice (face of that axis) and on
-        the half-shifted lattice (cell centres along that axis)."""
+        """Per axis: weights/offsets on the face lattice (offset 0) and on the
+        half-shifted lattice (offset 1/2)."""
         w0 = ti.Matrix.zero(real, dim, W)
         w1 = ti.Matrix.zero(real, dim, W)
         o0 = ti.Matrix.zero(ti.i32, dim, W)
@@ -104,6 +103,8 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
 
     @ti.func
     def interp_point(u: ti.template(), x, inv_h, n, strides, ntot):
+        """``U_a = sum_faces u_a prod_b phi`` (the h^d of the quadrature cancels the 1/h^d
+        of delta_h)."""
         w0, o0, w1, o1 = point_weights(x, inv_h, n, strides)
         U = ti.Vector.zero(real, dim)
         for a in ti.static(range(dim)):
@@ -128,6 +129,7 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
 
     @ti.func
     def spread_point(f: ti.template(), x, F, inv_h, n, strides, ntot, atomic: ti.template()):
+        """``f_a += F_a prod_b phi`` (F already divided by h^d)."""
         w0, o0, w1, o1 = point_weights(x, inv_h, n, strides)
         for a in ti.static(range(dim)):
             for K in ti.static(outer):
@@ -164,17 +166,47 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
                 out[q, a] = U[a]
 
     @ti.kernel
+    def interpolate_sorted(u: ti.types.ndarray(), Xs: ti.types.ndarray(), perm: ti.types.ndarray(),
+                           out: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
+                           ntot: ti.i32):
+        for i in range(Xs.shape[0]):
+            U = interp_point(u, load(Xs, i), inv_h, n, strides, ntot)
+            q = perm[i]
+            for a in ti.static(range(dim)):
+                out[q, a] = U[a]
+
+    @ti.kernel
     def spread_atomic(F: ti.types.ndarray(), X: ti.types.ndarray(), f: ti.types.ndarray(),
                       inv_h: vreal, n: vint, strides: vint, ntot: ti.i32, inv_vol: real):
         for q in range(X.shape[0]):
             spread_point(f, load(X, q), load(F, q) * inv_vol, inv_h, n, strides, ntot, True)
 
     @ti.kernel
-    def sort_blocks(X: ti.types.ndarray(), blk: ti.types.ndarray(), start: ti.types.ndarray(),
-                    cursor: ti.types.ndarray(), perm: ti.types.ndarray(),
-                    inv_h: vreal, n: vint, nb: vint, bstrides: vint):
-        """Counting sort of the points by block (stable, hence deterministic)."""
-        nblocks = start.shape[0] - 1
+    def spread_colour(Fs: ti.types.ndarray(), Xs: ti.types.ndarray(), f: ti.types.ndarray(),
+                      start: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
+                      ntot: ti.i32, inv_vol: real, nbhalf: vint, bstrides: vint, nhalf: ti.i32,
+                      colour: ti.i32):
+        """One colour: its blocks in parallel, the (sorted) points of a block serially."""
+        ti.loop_config(block_dim=1)  # blocks hold very different numbers of points
+        for jb in range(nhalf):
+            rem = jb
+            bl = 0
+            for b in ti.static(range(dim)):
+                m = rem % nbhalf[b]
+                rem = rem // nbhalf[b]
+                bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
+            for i in range(start[bl], start[bl + 1]):
+                spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides, ntot,
+                             False)
+
+    @ti.kernel
+    def sort_points(X: ti.types.ndarray(), F: ti.types.ndarray(), blk: ti.types.ndarray(),
+                    start: ti.types.ndarray(), cursor: ti.types.ndarray(),
+                    perm: ti.types.ndarray(), Xs: ti.types.ndarray(), Fs: ti.types.ndarray(),
+                    inv_h: vreal, n: vint, nb: vint, bstrides: vint, with_f: ti.template()):
+        """Stable counting sort by block: ``start`` (block offsets, nblocks + 1), ``perm``
+        (sorted position -> point), ``Xs = X[perm]`` and, if ``with_f``, ``Fs = F[perm]``."""
+        nblocks = cursor.shape[0]
         for i in range(nblocks + 1):
             start[i] = 0
         for q in range(X.shape[0]):
@@ -191,38 +223,28 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
             start[i + 1] += start[i]
         for i in range(nblocks):
             cursor[i] = start[i]
+        # serial, stable; reads X, F in order (random writes are cheaper than random reads)
         ti.loop_config(serialize=True)
         for q in range(X.shape[0]):
             bl = blk[q]
-            perm[cursor[bl]] = q
-            cursor[bl] += 1
-
-    @ti.kernel
-    def spread_colour(F: ti.types.ndarray(), X: ti.types.ndarray(), f: ti.types.ndarray(),
-                      perm: ti.types.ndarray(), start: ti.types.ndarray(),
-                      inv_h: vreal, n: vint, strides: vint, ntot: ti.i32, inv_vol: real,
-                      nbhalf: vint, bstrides: vint, nhalf: ti.i32, colour: ti.i32):
-        """One colour: its blocks in parallel, the points of a block serially."""
-        for jb in range(nhalf):
-            rem = jb
-            bl = 0
+            j = cursor[bl]
+            cursor[bl] = j + 1
+            perm[j] = q
             for b in ti.static(range(dim)):
-                m = rem % nbhalf[b]
-                rem = rem // nbhalf[b]
-                bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
-            for i in range(start[bl], start[bl + 1]):
-                q = perm[i]
-                spread_point(f, load(X, q), load(F, q) * inv_vol, inv_h, n, strides, ntot, False)
+                Xs[j, b] = X[q, b]
+                if ti.static(with_f):
+                    Fs[j, b] = F[q, b]
 
-    ns = SimpleNamespace(interpolate=interpolate, spread_atomic=spread_atomic,
-                         sort_blocks=sort_blocks, spread_colour=spread_colour,
-                         interp_point=interp_point, spread_point=spread_point, load=load,
-                         real=real, vreal=vreal, vint=vint)
+    ns = SimpleNamespace(
+        interpolate=interpolate, interpolate_sorted=interpolate_sorted,
+        spread_atomic=spread_atomic, spread_colour=spread_colour, sort_points=sort_points,
+        interp_point=interp_point, spread_point=spread_point, load=load,
+        real=real, vreal=vreal, vint=vint)
     _cache[key] = ns
     return ns
 
 
-def _points_array(name: str, A, n: int | None, dim: int, real) -> np.ndarray:
+def _points_array(name: str, A, n, dim: int, real) -> np.ndarray:
     A = np.ascontiguousarray(A, dtype=real)
     if A.ndim != 2 or A.shape[1] != dim or (n is not None and A.shape[0] != n):
         want = f"({n if n is not None else 'n'}, {dim})"
@@ -241,14 +263,21 @@ def _output_array(name: str, A, shape, real) -> np.ndarray:
 
 
 class Transfer:
-    """Spreading / interpolation on a periodic staggered ``Grid`` with a delta kernel.
+    """Spreading and interpolation on a periodic staggered ``Grid`` with one delta kernel.
 
-    ``method`` selects the spreading algorithm: ``"atomic"``, ``"colour"`` or ``"auto"``
-    (colour on the CPU when every axis has at least 10 cells, atomic otherwise).
-    ``block`` is the target block width in cells of the colour method.
+    Parameters
+    ----------
+    grid : Grid
+    kernel : ``"ib4"`` (default), ``"ib3"`` or ``"bspline3"`` (``ibfsi.coupling.delta``)
+    method : spreading algorithm, ``"auto"`` (``"colour"`` on the CPU when every axis has
+        >= 10 cells, else ``"sorted"``; ``"atomic"`` on GPUs), ``"colour"``, ``"sorted"``
+        or ``"atomic"``.
+    sort_interp : sort the points by block before interpolating (``None``: on the CPU).
+    block : target block width in cells for sorting/colouring (at least 5).
     """
 
-    def __init__(self, grid: Grid, kernel: str = "ib4", method: str = "auto", block: int = 8):
+    def __init__(self, grid: Grid, kernel: str = "ib4", method: str = "auto",
+                 sort_interp: bool | None = None, block: int = 8):
         if method not in METHODS:
             raise ValueError(f"transfer.method: {method!r} is not one of {', '.join(METHODS)}")
         self.grid = grid
@@ -258,19 +287,22 @@ class Transfer:
             raise ValueError("transfer: grid too large for 32-bit face indices")
         self.block = max(int(block), _MIN_BLOCK)
         n = np.array(grid.cells)
-        nb = np.maximum(2, 2 * (n // (2 * self.block)))
-        self._colourable = bool(np.all(n // nb >= _MIN_BLOCK))
-        self._nb = tuple(int(v) for v in nb)
-        if method == "colour" and not self._colourable:
+        nb = np.maximum(2, 2 * (n // (2 * self.block)))  # even number of blocks per axis
+        self.colourable = bool(np.all(n // nb >= _MIN_BLOCK))
+        if not self.colourable:  # sorting only: any block count works
+            nb = np.maximum(1, n // self.block)
+        if method == "colour" and not self.colourable:
             raise ValueError(f"transfer.method: 'colour' needs >= {2 * _MIN_BLOCK} cells per "
-                             f"axis, grid has {grid.cells}")
+                             f"axis, the grid has {grid.cells}")
         self.method = method
+        self.sort_interp = sort_interp
+        self._nb = tuple(int(v) for v in nb)
+        self._nblocks = int(np.prod(nb))
+        self._bstrides = tuple(int(np.prod(self._nb[b + 1:])) for b in range(self.dim))
         self._inv_h = tuple(1.0 / v for v in grid.h)
         self._n = tuple(grid.cells)
         self._strides = tuple(int(np.prod(grid.cells[b + 1:])) for b in range(self.dim))
         self._ntot = grid.n_cells
-        self._bstrides = tuple(int(np.prod(self._nb[b + 1:])) for b in range(self.dim))
-        self._nblocks = int(np.prod(self._nb))
         self._scratch: dict = {}
 
     # ------------------------------------------------------------------ helpers
@@ -278,22 +310,42 @@ class Transfer:
         return _kernels(self.dim, self.kernel, backend.current().precision)
 
     def spread_method(self) -> str:
-        """The spreading algorithm actually used (resolves ``"auto"``)."""
+        """The spreading algorithm in use (``"auto"`` resolved for the active backend)."""
         if self.method != "auto":
             return self.method
-        return "colour" if (backend.current().arch == "cpu" and self._colourable) else "atomic"
+        if backend.current().arch != "cpu":
+            return "atomic"
+        return "colour" if self.colourable else "sorted"
 
-    def _sort_scratch(self, npts: int):
+    def sorts_interp(self) -> bool:
+        """Whether interpolation sorts the points first (``sort_interp`` resolved)."""
+        if self.sort_interp is not None:
+            return bool(self.sort_interp)
+        return backend.current().arch == "cpu"
+
+    def _sort(self, X: np.ndarray, F: np.ndarray | None) -> dict:
+        """Counting-sort the points by block; returns the scratch dict (start, perm, Xs, Fs)."""
+        npts = X.shape[0]
         s = self._scratch
-        if s.get("n") != npts:
+        if s.get("n") != npts or s["Xs"].dtype != X.dtype:
+            s.clear()
             s.update(n=npts, blk=np.empty(npts, np.int32), perm=np.empty(npts, np.int32),
                      start=np.empty(self._nblocks + 1, np.int32),
-                     cursor=np.empty(self._nblocks, np.int32))
+                     cursor=np.empty(self._nblocks, np.int32),
+                     Xs=np.empty_like(X), Fs=np.empty_like(X))
+        with_f = F is not None
+        self._ns().sort_points(X, F if with_f else X, s["blk"], s["start"], s["cursor"],
+                               s["perm"], s["Xs"], s["Fs"], self._inv_h, self._n, self._nb,
+                               self._bstrides, with_f)
         return s
 
     # ------------------------------------------------------------------ API
     def interpolate(self, u: np.ndarray, X: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """``out[q, a] = sum_faces u_a(x) delta_h(x - X_q) h^d`` for points ``X`` of shape (n, d)."""
+        """Velocity at points: ``out[q, a] = sum_{faces of a} u_a(x) delta_h(x - X_q) h^d``.
+
+        ``u`` has the grid's vector shape ``(d, N_1..N_d)``, ``X`` shape ``(n, d)``; ``out``
+        (``(n, d)``, written in place) is allocated if not given.  Returns ``out``.
+        """
         real = backend.real_dtype()
         X = _points_array("X", X, None, self.dim, real)
         u = np.ascontiguousarray(u, dtype=real)
@@ -302,17 +354,24 @@ class Transfer:
         if out is None:
             out = np.empty_like(X)
         _output_array("out", out, X.shape, real)
-        if X.shape[0]:
-            self._ns().interpolate(u.reshape(-1), X, out, self._inv_h, self._n, self._strides,
-                                   self._ntot)
+        if X.shape[0] == 0:
+            return out
+        ns = self._ns()
+        args = (self._inv_h, self._n, self._strides, self._ntot)
+        if self.sorts_interp():
+            s = self._sort(X, None)
+            ns.interpolate_sorted(u.reshape(-1), s["Xs"], s["perm"], out, *args)
+        else:
+            ns.interpolate(u.reshape(-1), X, out, *args)
         return out
 
     def spread(self, F: np.ndarray, X: np.ndarray, f: np.ndarray | None = None,
                accumulate: bool = False) -> np.ndarray:
-        """``f_a(x) (+)= sum_q F_{q,a} delta_h(x - X_q)`` on the faces of component ``a``.
+        """Force density on the faces: ``f_a(x) (+)= sum_q F_{q,a} delta_h(x - X_q)``.
 
-        ``F`` and ``X`` have shape (n, d); ``f`` has the grid's vector shape (d, N_1..N_d) and
-        is zeroed first unless ``accumulate``.
+        ``F`` (point forces) and ``X`` have shape ``(n, d)``; ``f`` has the grid's vector
+        shape, is written in place (allocated if not given) and zeroed first unless
+        ``accumulate``.  Returns ``f``.
         """
         real = backend.real_dtype()
         X = _points_array("X", X, None, self.dim, real)
@@ -328,16 +387,18 @@ class Transfer:
         ns = self._ns()
         ff = f.reshape(-1)
         inv_vol = 1.0 / self.grid.cell_volume
-        if self.spread_method() == "atomic":
-            ns.spread_atomic(F, X, ff, self._inv_h, self._n, self._strides, self._ntot, inv_vol)
-        else:
-            s = self._sort_scratch(X.shape[0])
-            ns.sort_blocks(X, s["blk"], s["start"], s["cursor"], s["perm"], self._inv_h, self._n,
-                           self._nb, self._bstrides)
-            nbhalf = tuple(v // 2 for v in self._nb)
-            nhalf = self._nblocks // 2 ** self.dim
-            for colour in range(2 ** self.dim):
-                ns.spread_colour(F, X, ff, s["perm"], s["start"], self._inv_h, self._n,
-                                 self._strides, self._ntot, inv_vol, nbhalf, self._bstrides,
-                                 nhalf, colour)
+        args = (self._inv_h, self._n, self._strides, self._ntot, inv_vol)
+        method = self.spread_method()
+        if method == "atomic":
+            ns.spread_atomic(F, X, ff, *args)
+            return f
+        s = self._sort(X, F)
+        if method == "sorted":
+            ns.spread_atomic(s["Fs"], s["Xs"], ff, *args)
+            return f
+        nbhalf = tuple(v // 2 for v in self._nb)
+        nhalf = self._nblocks // 2 ** self.dim
+        for colour in range(2 ** self.dim):
+            ns.spread_colour(s["Fs"], s["Xs"], ff, s["start"], *args, nbhalf, self._bstrides,
+                             nhalf, colour)
         return f

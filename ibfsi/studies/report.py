@@ -152,10 +152,14 @@ def _fmt(v, spec=".4g", none="—"):
     return format(v, spec)
 
 
+def _cell(c) -> str:
+    return str(c).replace("|", "\\|").replace("\n", " ")
+
+
 def _table(head: list[str], rows: list[list]) -> list[str]:
-    out = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    out = ["| " + " | ".join(map(_cell, head)) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for r in rows:
-        out.append("| " + " | ".join(str(c) for c in r) + " |")
+        out.append("| " + " | ".join(map(_cell, r)) + " |")
     return out + [""]
 
 
@@ -316,7 +320,16 @@ def _section_wave_speed(rows, out: Path, figs: dict) -> list[str]:
     return lines
 
 
-def _plot_vs_ca(series, keys_styles, ylabel, path, c_marks=True, title=None):
+def _flip(values) -> bool:
+    """Plot magnitudes when every turn is negative (the sign only says which side fired first)."""
+    vals = [v for v in values if v is not None]
+    return bool(vals) and all(v <= 0 for v in vals) and any(v < 0 for v in vals)
+
+
+FLIP_NOTE = "|turn angle| (deg); every turn here is negative"
+
+
+def _plot_vs_ca(series, keys_styles, ylabel, path, c_marks=True, title=None, sign=1.0):
     plt = _plt()
     many = len({id(s.sweep) for s in series}) > 1
     fig, ax = plt.subplots(figsize=FIGSIZE)
@@ -328,7 +341,7 @@ def _plot_vs_ca(series, keys_styles, ylabel, path, c_marks=True, title=None):
             if not xy:
                 continue
             lab = s.label(many) + (f" {name}" if name else "")
-            ax.plot([x for x, _ in xy], [y for _, y in xy], style, color=col, label=lab)
+            ax.plot([x for x, _ in xy], [sign * y for _, y in xy], style, color=col, label=lab)
         if c_marks and s.c_mat:
             ax.axvline(s.c_mat, color=col, ls=":", lw=1)
     ax.set_xscale("log")
@@ -360,12 +373,15 @@ def _section_turning(rows, out: Path, figs: dict) -> tuple[list[str], list[_Seri
     if no_ca:
         lines += [f"{len(no_ca)} point(s) left out: no `body.radius` / `activation.passage_time`.", ""]
     series = _series(trows)
-    _plot_vs_ca(series, [("turn_angle_deg", "o-", "")], "turn angle (deg)", out / "fig7_turn_vs_ca.png",
-                title="dotted: material wave speed $\\sqrt{\\mu/\\rho}$")
+    flip = _flip([_num(r["turn_angle_deg"]) for r in trows])
+    _plot_vs_ca(series, [("turn_angle_deg", "o-", "")], FLIP_NOTE if flip else "turn angle (deg)",
+                out / "fig7_turn_vs_ca.png", title="dotted: material wave speed $\\sqrt{\\mu/\\rho}$",
+                sign=-1.0 if flip else 1.0)
     figs["fig7_turn_vs_ca.png"] = _dirs_of(trows)
     lines += ["![turn angle vs c_a](fig7_turn_vs_ca.png)", "",
-              "*fig7_turn_vs_ca.png — turn angle at the end of the run versus c_a; dotted lines mark each "
-              "modulus's material wave speed sqrt(μ/ρ). Data from "
+              "*fig7_turn_vs_ca.png — turn angle at the end of the run versus c_a"
+              + (" (every turn angle is negative, so magnitudes are plotted)" if flip else "")
+              + "; dotted lines mark each modulus's material wave speed sqrt(μ/ρ). Data from "
               + ", ".join(f"`{d}`" for d in _dirs_of(trows)) + ".*", ""]
     # summary numbers
     lines += ["### Summary figures", ""]
@@ -510,19 +526,25 @@ def _section_time(trows_series, out: Path, figs: dict) -> list[str]:
         return lines + [f"*Not available:* no point of {ser.label(True)} has a diagnostics.csv with "
                         "`t` and `turn_angle_deg` columns.", ""]
     pk = max(with_ts, key=lambda x: abs(_num(x[1].get("turn_angle_deg")) or 0.0))
+    mid = with_ts[len(with_ts) // 2]
     chosen = [with_ts[0], pk, with_ts[-1]]
+    if pk[1] is with_ts[0][1] or pk[1] is with_ts[-1][1]:  # the peak is at an end: show the middle
+        chosen.insert(1, mid)
     uniq = []
     for x in chosen:
         if all(x[1] is not u[1] for u in uniq):
             uniq.append(x)
+    uniq.sort(key=lambda x: x[0])
     plt = _plt()
     fig, ax = plt.subplots(figsize=FIGSIZE)
-    names = {id(with_ts[0][1]): "slowest", id(pk[1]): "peak turn", id(with_ts[-1][1]): "fastest"}
+    names = {id(mid[1]): "middle", id(with_ts[0][1]): "slowest", id(with_ts[-1][1]): "fastest"}
+    names[id(pk[1])] = names.get(id(pk[1]), "") + (", " if id(pk[1]) in names else "") + "peak turn"
+    flip = _flip([ts[-1][1] for _, _, ts in uniq])
     for c, r, ts in uniq:
-        ax.plot([t for t, _ in ts], [y for _, y in ts],
+        ax.plot([t for t, _ in ts], [(-y if flip else y) for _, y in ts],
                 label=f"$c_a$ = {c:.3g} m/s ({names.get(id(r), '')})")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("turn angle (deg)")
+    ax.set_ylabel("−turn angle (deg); the turns here are negative" if flip else "turn angle (deg)")
     ax.set_title(ser.label(True), fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
@@ -530,8 +552,8 @@ def _section_time(trows_series, out: Path, figs: dict) -> list[str]:
     dirs = [str(r["_sweep"].point_path(r)) for _, r, _ in uniq]
     figs["fig6_turn_vs_time.png"] = dirs
     lines += ["![turn angle vs time](fig6_turn_vs_time.png)", "",
-              f"*fig6_turn_vs_time.png — {ser.label(True)}: the slowest, the peak-turn and the fastest "
-              "activation wave. Data from " + ", ".join(f"`{d}`" for d in dirs) + ".*", ""]
+              f"*fig6_turn_vs_time.png — {ser.label(True)}: "
+              + "; ".join(f"c_a = {c:.3g} m/s ({names[id(r)]})" for c, r, _ in uniq) + ". Data from " + ", ".join(f"`{d}`" for d in dirs) + ".*", ""]
     if len(uniq) < 3:
         lines += [f"(only {len(uniq)} distinct point(s) with a time series were available)", ""]
     return lines
@@ -549,20 +571,22 @@ def _section_cycles(rows, out: Path, figs: dict) -> list[str]:
     fig, ax = plt.subplots(figsize=FIGSIZE)
     body = []
     many = len({id(r["_sweep"]) for r in mrows}) > 1
+    flip = _flip([_num(v) for r in mrows for v in r[key]])
     for r in sorted(mrows, key=lambda r: (_c_a(r) or 0.0)):
         per = [_num(v) for v in r[key]]
+        shown = [(-v if flip else v) if v is not None else math.nan for v in per]
         c = _c_a(r)
         mu = _num(r["_sweep"].case_value(r, MU))
         lab = (f"$c_a$ = {c:.3g} m/s" if c else str(r.get("dir"))) + (f", μ = {mu:g} Pa" if mu else "")
         if many:
             lab += f" ({r['_sweep'].label})"
-        ax.plot(range(1, len(per) + 1), [v if v is not None else math.nan for v in per], "o-", label=lab)
+        ax.plot(range(1, len(per) + 1), shown, "o-", label=lab)
         vals = [v for v in per if v is not None]
         body.append([r["_sweep"].label, r.get("dir"), _fmt(c, ".4g"), _fmt(mu, "g"),
                      ", ".join(_fmt(v, ".3g") for v in per),
                      _fmt(sum(vals) / len(vals) if vals else None, ".3g")])
     ax.set_xlabel("cycle")
-    ax.set_ylabel("turn angle in the cycle (deg)")
+    ax.set_ylabel("−turn angle in the cycle (deg); all negative" if flip else "turn angle in the cycle (deg)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     _save(fig, out / "fig8_turn_per_cycle.png")
@@ -613,6 +637,7 @@ def make_report(dirs, out=None) -> Path:
     from ..io.output import atomic_write_text
 
     atomic_write_text(out / "report.md", "\n".join(lines))
+    (out / "report.md").chmod(0o644)
     return out / "report.md"
 
 

@@ -83,6 +83,7 @@ SLURM_KEYS = ("partition", "account", "time", "mem", "cpus_per_task", "max_paral
 CLUSTER_KINDS = ("slurm", "pbs")
 RESULT_HEAD = ("index", "dir", "status", "error")
 DONE = "completed"
+VOLATILE_SECTIONS = ("backend", "case")  # not compared when deciding a point is the same run
 RUN_RESOURCE = "ibfsi_run"  # dask worker resource: one sweep point per jobqueue worker
 
 
@@ -440,9 +441,10 @@ def point_dir(out: Path, index: int) -> Path:
 
 
 def _strip_volatile(data: dict) -> dict:
-    """The part of a case that decides its result: the backend's thread count does not."""
+    """The part of a case that decides its result (not the thread count, name or description)."""
     d = {s: {k: v for k, v in keys.items() if v is not None} for s, keys in data.items()}
-    d.pop("backend", None)
+    for sec in VOLATILE_SECTIONS:
+        d.pop(sec, None)
     return d
 
 
@@ -455,7 +457,8 @@ def _stored_case_matches(pdir: Path, case: Case) -> bool | None:
         stored = tomllib.loads(f.read_text())
     except (OSError, tomllib.TOMLDecodeError):
         return False
-    stored.pop("backend", None)
+    for sec in VOLATILE_SECTIONS:
+        stored.pop(sec, None)
     return stored == _strip_volatile(copy.deepcopy(case.data))
 
 
@@ -495,7 +498,8 @@ def prepare(sweep: Sweep, out: Path, cases: list[Case], threads: int | None) -> 
     """Write sweep.json and each point's point.json and case.toml; decide what each point needs.
 
     Returns one task per point: ``{"point", "dir", "action", "case_text"}`` with action
-    "skip" (finished), "resume" (interrupted, checkpoint present) or "run".  Raises
+    "skip" (finished), "resume" (interrupted or killed, same case, checkpoint present) or
+    "run" (from the start).  Raises
     SweepError if DIR holds finished points of a different sweep.
     """
     out = Path(out)
@@ -517,7 +521,8 @@ def prepare(sweep: Sweep, out: Path, cases: list[Case], threads: int | None) -> 
             tasks.append({"point": p, "dir": pdir, "action": "skip", "case_text": None})
             continue
         action = "run"
-        if status == "interrupted" and same and (pdir / "checkpoint.npz").exists():
+        # interrupted (checkpointed on the signal) or killed (no summary; a periodic checkpoint)
+        if status in ("interrupted", "pending") and same and (pdir / "checkpoint.npz").exists():
             action = "resume"
         if threads is not None:
             case.data["backend"]["threads"] = int(threads)

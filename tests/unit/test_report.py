@@ -32,14 +32,14 @@ def make_wave_speed_dir(root: Path) -> Path:
     return d
 
 
-def make_turning_dir(root: Path) -> Path:
+def make_turning_dir(root: Path, sign=1.0) -> Path:
     d = root / "turning_2d"
     rows, i = [], 0
     for mu in MODULI:
         ct = math.sqrt(mu / RHO)
         for x in FACTORS:
             tau = R * math.pi / (x * ct)
-            turn = _turn(x)
+            turn = sign * _turn(x)
             pdir = d / "points" / f"{i:04d}"
             pdir.mkdir(parents=True)
             # body.radius and fluid.density come from the point's case.toml, as in a real sweep
@@ -89,14 +89,14 @@ def test_full_report(dirs, tmp_path):
     # the paper's wave speeds and the measured table
     for v in ("0.15906", "0.32221", "0.66139"):
         assert v in md
-    assert "| 25 | 0.15811 | 0.15969 | 1.0100 | 0.15906 |" in md
+    assert "| 25 | 0.15811 | 0.15970 | 1.0100 | 0.15906 |" in md
     # every figure is written, small, and attributed to its run dirs
     figs = ["wave_speeds.png", "fig7_turn_vs_ca.png", "fig5_circulation.png", "fig3_deformation.png",
             "fig6_turn_vs_time.png", "fig8_turn_per_cycle.png"]
     for f in figs:
         p = out / f
         assert p.exists() and 5_000 < p.stat().st_size < 250_000, f
-        assert f"![" in md and f"({f})" in md
+        assert f"]({f})" in md
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     tail = md.split("## Figures and their run directories")[1]
     assert f"`{dirs[0]}`" in tail.split("fig7")[0]          # wave speeds <- the wave-speed dir
@@ -107,11 +107,12 @@ def test_full_report(dirs, tmp_path):
     row6 = [ln for ln in tail.splitlines() if "fig6_turn_vs_time.png" in ln][0]
     assert "points/0005" in row6 and "points/0007" in row6 and "points/0009" in row6
     # summary numbers: the peak sits at c_t (ratio 1), moves as sqrt(mu); best/worst turning
-    assert "| μ = 100 Pa | 5 | 0.3162 | 22 | 0.3162 | 1 | 1.91 |" in md
+    assert "| μ = 100 Pa | 5 | 0.3162 | 22 | 0.3162 | 1 | 4.47 |" in md
     assert "μ^0.50" in md
-    assert "best to worst |turning| over all 15 points: 1.91" in md
+    assert "best to worst |turning| over all 15 points: 4.47 (22° / 4.927°)" in md
     # outside/inside circulation ratio peaks at the fastest wave (1 + 4 = 5)
-    assert "| μ = 25 Pa | 5 | 0.6325 | 2 |" in md
+    assert "| μ = 25 Pa | 5 | 0.6325 | 2 | 0.1581 |" in md
+    assert "| series | peak \\|Γ_out\\|/\\|Γ_in\\| |" in md  # pipes escaped in tables
     # the diverged point is listed, not plotted
     assert "diverged" in md and "CFL number 5.6" in md
     assert "10, 9, 11, 10, 9.5, 10.5" in md
@@ -134,6 +135,13 @@ def test_report_without_wave_speeds_still_lists_paper_values(tmp_path):
     md = path.read_text()
     assert "`wave_speed_theory`" in md and "0.66139" in md
     assert (tmp_path / "r" / "fig7_turn_vs_ca.png").exists()
+
+
+def test_negative_turns_plotted_as_magnitudes(tmp_path):
+    d = make_turning_dir(tmp_path, sign=-1.0)
+    md = report.make_report([d], tmp_path / "r").read_text()
+    assert "every turn angle is negative, so magnitudes are plotted" in md
+    assert "| μ = 100 Pa | 5 | 0.3162 | -22 | 0.3162 | 1 | 4.47 |" in md
 
 
 def test_report_gathers_when_results_csv_is_missing(tmp_path):

@@ -233,18 +233,24 @@ def test_resume_skips_finished(local_sweep, capsys):
 
 def test_killed_point_rerun_on_resume(local_sweep):
     f, out, _ = local_sweep
-    # a worker killed mid-run leaves its case and partial outputs but no summary.json
+    # a worker killed mid-run leaves its case and partial outputs but no summary.json;
+    # point 1 had no checkpoint yet (rerun from the start), point 2 had one (resumed from it)
     (out / "points" / "0001" / "summary.json").unlink()
+    (out / "points" / "0001" / "checkpoint.npz").unlink()
+    (out / "points" / "0002" / "summary.json").unlink()
     before = mtimes(out)
     rows = sw.gather(out)
-    assert [r["status"] for r in rows] == ["completed", "pending", "completed"]
+    assert [r["status"] for r in rows] == ["completed", "pending", "pending"]
     assert "no summary.json" in rows[1]["error"]
-    res = sw.run_sweep(f, out, workers=1, quiet=True)
-    assert res["counts"] == {"completed": 3} and list(res["results"]) == [1]
+    res = sw.run_sweep(f, out, workers=2, quiet=True)
+    assert res["counts"] == {"completed": 3} and sorted(res["results"]) == [1, 2]
     after = mtimes(out)
-    assert after["0000"] == before["0000"] and after["0002"] == before["0002"]
-    assert "0001" in after
-    assert [r["status"] for r in results(out)] == ["completed"] * 3
+    assert after["0000"] == before["0000"] and {"0001", "0002"} <= set(after)
+    assert "--overwrite" in (out / "points" / "0001" / "run.log").read_text().splitlines()[0]
+    assert "--resume" in (out / "points" / "0002" / "run.log").read_text().splitlines()[0]
+    rows = results(out)
+    assert [r["status"] for r in rows] == ["completed"] * 3
+    assert float(rows[2]["l2_error_u"]) < 1e-2 and rows[2]["steps"] == "5"
 
 
 def test_changed_sweep_refuses_to_overwrite(local_sweep, tmp_path, capsys):
