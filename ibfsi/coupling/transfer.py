@@ -36,6 +36,7 @@ d = 2 and 3 (static loops over the ``W^d`` support, the contiguous axis innermos
 """
 
 import itertools
+import os
 from types import SimpleNamespace
 
 import numpy as np
@@ -183,21 +184,29 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
 
     @ti.kernel
     def spread_colour(Fs: ti.types.ndarray(), Xs: ti.types.ndarray(), f: ti.types.ndarray(),
-                      start: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
-                      ntot: ti.i32, inv_vol: real, nbhalf: vint, bstrides: vint, nhalf: ti.i32,
-                      colour: ti.i32):
-        """One colour: its blocks in parallel, the (sorted) points of a block serially."""
-        ti.loop_config(block_dim=1)  # blocks hold very different numbers of points
-        for jb in range(nhalf):
-            rem = jb
-            bl = 0
-            for b in ti.static(range(dim)):
-                m = rem % nbhalf[b]
-                rem = rem // nbhalf[b]
-                bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
-            for i in range(start[bl], start[bl + 1]):
-                spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides, ntot,
-                             False)
+                      start: ti.types.ndarray(), counter: ti.types.ndarray(), inv_h: vreal,
+                      n: vint, strides: vint, ntot: ti.i32, inv_vol: real, nbhalf: vint,
+                      bstrides: vint, nhalf: ti.i32, colour: ti.i32, nworkers: ti.i32):
+        """One colour: its blocks in parallel, the (sorted) points of a block serially.
+
+        Taichi's CPU range-for hands each thread one contiguous chunk of >= 512 iterations,
+        so the loop runs over ``nworkers = 512 * threads`` workers that take blocks from a
+        shared atomic counter (dynamic load balancing; blocks differ widely in work)."""
+        counter[0] = 0
+        for _w in range(nworkers):
+            while True:
+                jb = ti.atomic_add(counter[0], 1)
+                if jb >= nhalf:
+                    break
+                rem = jb
+                bl = 0
+                for b in ti.static(range(dim)):
+                    m = rem % nbhalf[b]
+                    rem = rem // nbhalf[b]
+                    bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
+                for i in range(start[bl], start[bl + 1]):
+                    spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides, ntot,
+                                 False)
 
     @ti.kernel
     def sort_points(X: ti.types.ndarray(), F: ti.types.ndarray(), blk: ti.types.ndarray(),
@@ -331,7 +340,7 @@ class Transfer:
             s.clear()
             s.update(n=npts, blk=np.empty(npts, np.int32), perm=np.empty(npts, np.int32),
                      start=np.empty(self._nblocks + 1, np.int32),
-                     cursor=np.empty(self._nblocks, np.int32),
+                     cursor=np.empty(self._nblocks, np.int32), counter=np.zeros(1, np.int32),
                      Xs=np.empty_like(X), Fs=np.empty_like(X))
         with_f = F is not None
         self._ns().sort_points(X, F if with_f else X, s["blk"], s["start"], s["cursor"],
@@ -398,7 +407,9 @@ class Transfer:
             return f
         nbhalf = tuple(v // 2 for v in self._nb)
         nhalf = self._nblocks // 2 ** self.dim
+        cfg = backend.current()
+        nworkers = 512 * (cfg.threads or os.cpu_count() or 1)
         for colour in range(2 ** self.dim):
-            ns.spread_colour(s["Fs"], s["Xs"], ff, s["start"], *args, nbhalf, self._bstrides,
-                             nhalf, colour)
+            ns.spread_colour(s["Fs"], s["Xs"], ff, s["start"], s["counter"], *args, nbhalf,
+                             self._bstrides, nhalf, colour, nworkers)
         return f
