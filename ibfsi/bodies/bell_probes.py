@@ -1,7 +1,10 @@
 """Jellyfish diagnostics (Hoover et al. 2021), each measured as documented here.
 
-Conventions.  The bell axis ``a`` points from the margin centre (mean of the margin
-nodes; 2D: midpoint of the two margin nodes) to the exumbrellar apex node.  The
+Conventions.  The bell axis ``a(t) = R(t) a(0)``, with ``a(0)`` the rest axis (from the
+margin centre toward the apex) and ``R(t)`` the best-fit rotation of the whole body
+(the volume-weighted least-squares rotation of the node positions about their
+centroid: the Kabsch / polar-decomposition estimate), so that margin flapping,
+which is deformation and not rotation, does not masquerade as a turn.  The
 symmetry plane of a turn is the plane of the axis and the theta = 0 direction:
 (x, y) in 2D, (x, z) in 3D, "vertical" being y (2D) or z (3D).
 
@@ -76,6 +79,8 @@ class BellProbe(Probe):
         if not math.isfinite(self.t_c):
             self.t_c = None
         x = b.x.astype(np.float64)
+        self.X_ref = x.copy()
+        self.axis_rest = self._rest_axis(x)
         self.angle0 = self._axis_angle(x)
         self.c0 = self._centroid(x)
         self.axis0 = self._axis(x)
@@ -88,9 +93,22 @@ class BellProbe(Probe):
         self.h = g.h
 
     # ---------------------------------------------------------------- geometry
-    def _axis(self, x):
+    def _rest_axis(self, x):
         a = x[self.apex] - x[self.ring].mean(axis=0)
         return a / np.linalg.norm(a)
+
+    def rotation(self, x):
+        """Weighted least-squares rotation R minimising sum w |R (X - Xc) - (x - xc)|^2."""
+        X = self.X_ref - self._centroid(self.X_ref)
+        y = x - self._centroid(x)
+        H = (self.w[:, None] * X).T @ y        # sum w X y^T
+        U, _, Vt = np.linalg.svd(H)
+        D = np.eye(self.dim)
+        D[-1, -1] = np.sign(np.linalg.det(Vt.T @ U.T))
+        return Vt.T @ D @ U.T
+
+    def _axis(self, x):
+        return self.rotation(x) @ self.axis_rest
 
     def _axis_angle(self, x):
         a = self._axis(x)

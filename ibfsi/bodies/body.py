@@ -32,7 +32,10 @@ class ImmersedBody:
         self.force = np.zeros_like(self.x)
         self.tension = np.zeros(mesh.n_elements, dtype=self.dtype)
         self.min_J = 1.0
-        self.transfer = _NodalShim(grid, kernel)
+        from ..coupling.points import TransferPoints
+
+        self.transfer = TransferPoints(grid, mesh.points, mesh.cells, point_density=point_density,
+                                       mode=transfer, volumes=mesh.volumes, kernel=kernel)
         self.volume0 = mesh.volume()
 
     # -------------------------------------------------------------- physics
@@ -49,7 +52,7 @@ class ImmersedBody:
 
     def spread(self, F, x, f):
         """f (+)= S(x) F: nodal forces -> Eulerian force density (d, N...)."""
-        self.transfer.nodes_to_grid(F, x, f)
+        self.transfer.nodes_to_grid(F, x, f, accumulate=True)
 
     def interpolate(self, u, x, out):
         """out = J(x) u: Eulerian velocity -> nodal velocities."""
@@ -83,14 +86,3 @@ class ImmersedBody:
         self.x[...] = arrays["x"]
         self.velocity[...] = arrays["velocity"]
 
-
-class _NodalShim:
-    def __init__(self, grid, kernel):
-        from ..coupling.transfer import Transfer
-        self.t = Transfer(grid, kernel)
-
-    def nodes_to_grid(self, F, x, f):
-        self.t.spread(F, x, f, accumulate=True)
-
-    def grid_to_nodes(self, u, x, out):
-        self.t.interpolate(u, x, out)

@@ -27,8 +27,9 @@ import taichi as ti
 
 @ti.func
 def _wrap(I, n):
-    """Periodic wrap of an index vector into [0, n)."""
-    return (I + n) % n
+    """Periodic wrap of an index vector into [0, n) for |offset| < n (selects, no integer division)."""
+    J = ti.select(I >= n, I - n, I)
+    return ti.select(J < 0, J + n, J)
 
 
 @ti.func
