@@ -14,23 +14,27 @@ Every kernel here has compact support of ``W`` cells and satisfies, for every sh
 so spreading conserves force and torque and interpolation is exact for linear fields.
 The Peskin kernels also satisfy the *sum-of-squares* condition
 ``sum_j phi(r - j)^2 = C`` (independent of r), which makes the interaction between two
-Lagrangian points nearly translation invariant (Peskin 2002, sec. 6):
+Lagrangian points nearly translation invariant (Peskin 2002, "The immersed boundary
+method", Acta Numerica 11:479-517, construction of delta_h):
 
-* ``ib4``  -- Peskin's 4-point kernel, W = 4, C = 3/8 (Peskin 2002, Acta Numerica 11, eq. 6.27)
+* ``ib4``  -- Peskin's 4-point kernel, W = 4, C = 3/8 (Peskin 2002)
              ``(3 - 2|r| + sqrt(1 + 4|r| - 4r^2)) / 8``       for ``|r| <= 1``,
              ``(5 - 2|r| - sqrt(-7 + 12|r| - 4r^2)) / 8``     for ``1 <= |r| <= 2``.
 * ``ib3``  -- Roma, Peskin & Berger's 3-point kernel, W = 3, C = 1/2
-             (J. Comput. Phys. 153, 509-534, 1999, eq. 22)
+             (J. Comput. Phys. 153:509-534, 1999)
              ``(1 + sqrt(1 - 3r^2)) / 3``                     for ``|r| <= 1/2``,
              ``(5 - 3|r| - sqrt(1 - 3(1 - |r|)^2)) / 6``      for ``1/2 <= |r| <= 3/2``.
-* ``bspline3`` -- the cubic B-spline (IBAMR's ``BSPLINE_3``), W = 4, C^2 smooth;
+* ``bspline3`` -- the cubic (degree-3) B-spline, W = 4, C^2 smooth; IBAMR calls it
+             ``BSPLINE_4`` (IBAMR names B-splines by support width, its ``BSPLINE_3`` is
+             the quadratic one);
              moments 0 and 1 hold but the sum of squares varies with r (no constant C):
              ``2/3 - r^2 + |r|^3/2``                          for ``|r| <= 1``,
              ``(2 - |r|)^3 / 6``                              for ``1 <= |r| <= 2``.
 
-Each kernel is available as a vectorised NumPy function (``KERNELS[name].phi``) and as a
-``@ti.func`` (``KERNELS[name].phi_ti``) that the transfer kernels in
-``ibfsi.coupling.transfer`` unroll over the support.
+Each kernel is available as a vectorised NumPy function (``KERNELS[name].phi``), as a
+``@ti.func`` (``KERNELS[name].phi_ti``), and as a ``@ti.func`` giving all W weights of a
+point at once from closed forms with a single square root (``KERNELS[name].weights_ti``),
+which the transfer kernels in ``ibfsi.coupling.transfer`` use.
 """
 
 
@@ -114,7 +118,8 @@ def ib4_weights(s):
     fl = ti.floor(s)
     t = s - fl  # in [0, 1)
     q = ti.sqrt(ti.max(1.0 + 4.0 * t - 4.0 * t * t, 0.0))
-    w = ti.Vector([3.0 - 2.0 * t - q, 3.0 - 2.0 * t + q, 1.0 + 2.0 * t + q, 1.0 + 2.0 * t - q]) / 8.0
+    a, b = 3.0 - 2.0 * t, 1.0 + 2.0 * t
+    w = ti.Vector([a - q, a + q, b + q, b - q]) / 8.0
     return ti.cast(fl, ti.i32) - 1, w
 
 
@@ -173,10 +178,12 @@ class DeltaKernel:
 
 
 KERNELS: dict[str, DeltaKernel] = {
-    "ib4": DeltaKernel("ib4", 4, ib4, ib4_ti, ib4_weights, 3.0 / 8.0, "Peskin 2002, Acta Numerica 11:479, eq. 6.27"),
-    "ib3": DeltaKernel("ib3", 3, ib3, ib3_ti, ib3_weights, 1.0 / 2.0, "Roma, Peskin & Berger 1999, JCP 153:509"),
+    "ib4": DeltaKernel("ib4", 4, ib4, ib4_ti, ib4_weights, 3.0 / 8.0,
+                       "Peskin 2002, Acta Numerica 11:479"),
+    "ib3": DeltaKernel("ib3", 3, ib3, ib3_ti, ib3_weights, 1.0 / 2.0,
+                       "Roma, Peskin & Berger 1999, JCP 153:509"),
     "bspline3": DeltaKernel("bspline3", 4, bspline3, bspline3_ti, bspline3_weights, None,
-                            "cubic B-spline, IBAMR BSPLINE_3 (Griffith)"),
+                            "cubic B-spline; IBAMR (Griffith) BSPLINE_4"),
 }
 
 

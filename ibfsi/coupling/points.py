@@ -5,8 +5,9 @@ For a finite-element solid the force is therefore spread from (and the velocity
 interpolated to) points placed inside the elements at a prescribed density, and mapped
 to and from the nodes with the element shape functions (Griffith & Luo 2017, "Hybrid
 finite difference/finite element immersed boundary method", Int. J. Numer. Meth.
-Biomed. Engng. 33:e2888, sec. 3; IBAMR's ``IB_POINT_DENSITY``, default 2 points per
-grid cell).
+Biomed. Engng. 33:e2888; in IBAMR the per-element quadrature order is chosen from
+``IB_POINT_DENSITY``, default 2 points per grid cell).  The rule below is a simple
+equal-weight rule in that spirit, not IBAMR's Gauss rules.
 
 Quadrature rule of order ``k`` on an element with vertices ``x_0..x_d``: the points
 with barycentric coordinates ``lambda_j = (i_j + 1/(d+1)) / k`` for every integer tuple
@@ -87,7 +88,7 @@ def _kernels(dim: int, precision: str) -> SimpleNamespace:
     def to_points(xn: ti.types.ndarray(), Fn: ti.types.ndarray(), pn: ti.types.ndarray(),
                   plam: ti.types.ndarray(), palpha: ti.types.ndarray(), Xq: ti.types.ndarray(),
                   Fq: ti.types.ndarray(), with_f: ti.template()):
-        """``X_q = sum_i lambda_qi x_{n_qi}`` and, if ``with_f``, ``F_q = sum_i alpha_qi F_{n_qi}``."""
+        """``X_q = sum_i lambda_qi x_{n_qi}``; if ``with_f``, ``F_q = sum_i alpha_qi F_{n_qi}``."""
         for q in range(pn.shape[0]):
             X = ti.Vector.zero(real, dim)
             F = ti.Vector.zero(real, dim)
@@ -150,9 +151,11 @@ class TransferPoints:
         points = np.asarray(points, dtype=np.float64)
         cells = np.asarray(cells, dtype=np.int64)
         if points.ndim != 2 or points.shape[1] != dim:
-            raise ValueError(f"TransferPoints: points must have shape (n_nodes, {dim}), got {points.shape}")
+            raise ValueError(f"TransferPoints: points must have shape (n_nodes, {dim}), "
+                             f"got {points.shape}")
         if cells.ndim != 2 or cells.shape[1] != dim + 1:
-            raise ValueError(f"TransferPoints: cells must have shape (n_el, {dim + 1}), got {cells.shape}")
+            raise ValueError(f"TransferPoints: cells must have shape (n_el, {dim + 1}), "
+                             f"got {cells.shape}")
         n_nodes = points.shape[0]
         if cells.size and (cells.min() < 0 or cells.max() >= n_nodes):
             raise ValueError("TransferPoints: cells refer to nodes outside points")
@@ -239,13 +242,13 @@ class TransferPoints:
     def _nodal(self, name: str, A, real) -> np.ndarray:
         A = np.ascontiguousarray(A, dtype=real)
         if A.shape != (self.n_nodes, self.dim):
-            raise ValueError(f"TransferPoints: {name} must have shape ({self.n_nodes}, {self.dim}), "
-                             f"got {A.shape}")
+            raise ValueError(f"TransferPoints: {name} must have shape "
+                             f"({self.n_nodes}, {self.dim}), got {A.shape}")
         return A
 
     # ------------------------------------------------------------------ API
     def positions(self, x_nodes, out=None) -> np.ndarray:
-        """Current transfer-point positions ``x_q = sum_i lambda_qi x_{n_qi}``, shape (n_points, d)."""
+        """Transfer-point positions ``x_q = sum_i lambda_qi x_{n_qi}``, shape (n_points, d)."""
         real = backend.real_dtype()
         x_nodes = self._nodal("x_nodes", x_nodes, real)
         if self.mode == "nodal":

@@ -1,17 +1,18 @@
 """Spreading and interpolation between Lagrangian points and the staggered grid.
 
-Interpolation of the velocity to a point ``X`` (Peskin 2002, Acta Numerica 11, eq. 4.5),
-component by component on the face lattice of that component:
+Interpolation of the velocity to a point ``X`` (Peskin 2002, "The immersed boundary
+method", Acta Numerica 11:479-517), component by component on the face lattice of that
+component:
 
     U_a(X) = sum_{x in faces_a} u_a(x) delta_h(x - X) h_1 ... h_d,
 
-and spreading of point forces ``F_q`` to a force density on the same faces (eq. 4.4):
+and spreading of point forces ``F_q`` to a force density on the same faces:
 
     f_a(x) = sum_q F_{q,a} delta_h(x - X_q).
 
 With these weights spreading ``S`` is exactly the adjoint of interpolation ``J``,
 ``<S F, u>_grid h^d = <F, J u>_points``, so the pair transfers energy without loss
-(Peskin 2002, sec. 4); with a kernel of zero first moment spreading conserves total force
+(Peskin 2002); with a kernel of zero first moment spreading conserves total force
 and torque.  ``delta_h`` is a tensor product of 1D kernels (``ibfsi.coupling.delta``).
 
 Grid conventions are those of ``ibfsi.grid``: ``u_a[I]`` sits at ``x_a = I_a h_a``,
@@ -23,14 +24,16 @@ d = 2 and 3 (static loops over the ``W^d`` support, the contiguous axis innermos
 
 * Sorting (CPU default): points are counting-sorted by *block* (>= 5 cells per axis) and
   copied into block order.  On random input this makes the grid accesses cache friendly
-  (measured 4-6x faster at 10^6 points on a 128^3 grid, sort included); the sort is stable,
-  hence deterministic.
+  (10^6 random points, 128^3 grid, 2 threads: interpolation 5x, atomic spreading 6x
+  faster, sort included; see benchmarks/ib_transfer_micro.py); the sort is stable, hence
+  deterministic.
 * Spreading ``"colour"`` (CPU default): after the sort the 2^d colours of blocks (even /
   odd block index per axis) are processed one after the other, the blocks of a colour in
   parallel and the points of a block serially, with plain (non-atomic) adds.  Blocks of one
-  colour are a whole block (>= 5 cells) apart and the support reaches at most 2 cells
-  beyond a point's cell, so no two threads write one face.  No compare-and-swap loops and
-  bit-identical results run to run.
+  colour are a whole block (>= 5 cells) apart and the support reaches 2 cells beyond a
+  point's cell (3 if rounding puts the point into the next cell), so no two threads write
+  one face.  No compare-and-swap loops, bit-identical results run to run, and 1.5-3x
+  faster than sorted atomics on the CPU (more where points crowd, as in a solid).
 * Spreading ``"sorted"``: the sort, then atomic adds; ``"atomic"``: atomic adds in the
   given point order (the usual GPU formulation, the default off the CPU).
 """
@@ -349,7 +352,8 @@ class Transfer:
         return s
 
     # ------------------------------------------------------------------ API
-    def interpolate(self, u: np.ndarray, X: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    def interpolate(self, u: np.ndarray, X: np.ndarray,
+                    out: np.ndarray | None = None) -> np.ndarray:
         """Velocity at points: ``out[q, a] = sum_{faces of a} u_a(x) delta_h(x - X_q) h^d``.
 
         ``u`` has the grid's vector shape ``(d, N_1..N_d)``, ``X`` shape ``(n, d)``; ``out``

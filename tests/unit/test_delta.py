@@ -115,9 +115,10 @@ def test_delta_h_unit_mass_anisotropic(name):
     r = np.stack([xs[0] - X[0], xs[1] - X[1]], axis=-1)
     total = delta_h(r, h, name).sum() * h[0] * h[1]
     assert abs(total - 1.0) < 1e-12
+    phi = KERNELS[name].phi
     np.testing.assert_allclose(delta_h(r, h, name),
-                               KERNELS[name].phi(r[..., 0] / h[0]) * KERNELS[name].phi(r[..., 1] / h[1])
-                               / (h[0] * h[1]), rtol=1e-14)
+                               phi(r[..., 0] / h[0]) * phi(r[..., 1] / h[1]) / (h[0] * h[1]),
+                               rtol=1e-14)
 
 
 def test_unknown_kernel_is_rejected():

@@ -150,7 +150,8 @@ def test_force_and_torque_conserved(dim, kernel):
     scale = np.abs(F).sum() * L.max()
     assert np.max(np.abs(moment - expected)) < 1e-12 * scale
     if dim == 2:
-        torque, torque_pts = moment[1, 0] - moment[0, 1], np.sum(X[:, 0] * F[:, 1] - X[:, 1] * F[:, 0])
+        torque = moment[1, 0] - moment[0, 1]
+        torque_pts = np.sum(X[:, 0] * F[:, 1] - X[:, 1] * F[:, 0])
         assert abs(torque - torque_pts) < 1e-12 * scale
     else:
         torque = np.array([moment[2, 1] - moment[1, 2], moment[0, 2] - moment[2, 0],
@@ -174,7 +175,8 @@ def smooth_field(grid):
     us = []
     for a in range(grid.dim):
         xs = grid.coordinates(a)
-        v = np.sin(2 * np.pi * xs[0] / grid.length[0] + a) * np.cos(2 * np.pi * xs[1] / grid.length[1])
+        L = grid.length
+        v = np.sin(2 * np.pi * xs[0] / L[0] + a) * np.cos(2 * np.pi * xs[1] / L[1])
         if grid.dim == 3:
             v = v * np.cos(2 * np.pi * xs[2] / grid.length[2])
         us.append(np.broadcast_to(v, grid.cells))
@@ -364,4 +366,5 @@ def test_float32_smoke():
     F = rng.standard_normal((50, 3))
     u = rng.standard_normal(grid.vector_shape)
     T = Transfer(grid)
-    assert rel(np.sum(T.spread(F, X) * u) * grid.cell_volume, np.sum(F * T.interpolate(u, X))) < 1e-12
+    lhs = np.sum(T.spread(F, X) * u) * grid.cell_volume
+    assert rel(lhs, np.sum(F * T.interpolate(u, X))) < 1e-12

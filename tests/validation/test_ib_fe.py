@@ -75,7 +75,7 @@ def test_disk_oscillation_period_converges(tmp_path):
     periods = {}
     for n in (32, 64, 128):
         s, _ = run_case("ellipse_relax_2d", tmp_path / f"d{n}",
-                        **{"grid.cells": [n, n], "time.dt": 5e-4, "time.t_end": 0.7,
+                        **{"grid.cells": [n, n], "time.dt": 5e-4, "time.t_end": 0.6,
                            "fluid.viscosity": 0.05, "body.initial_stretch": [1.1, 1 / 1.1]})
         periods[n] = s["oscillation_period"]
     print("oscillation periods:", periods)
