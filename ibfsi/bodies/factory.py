@@ -37,9 +37,9 @@ def build_geometry(case, grid) -> tuple[SolidMesh, BodyGeometry | None, np.ndarr
     """(mesh, geometry with fibres/muscle/theta or None, fibres or None)."""
     b = case.data["body"]
     shape = b["shape"]
-    # default node spacing: half a cell in 2D (nodal coupling), one cell in 3D (then the
-    # forces and velocities go through quadrature points at body.point_density per cell)
-    h = b["mesh_spacing"] or (0.5 if grid.dim == 2 else 1.0) * min(grid.h)
+    # default node spacing: half a grid cell, so that nodal spreading/interpolation does not
+    # leak (IBAMR's rule of thumb); coarser meshes switch to quadrature points (body.transfer)
+    h = b["mesh_spacing"] or 0.5 * min(grid.h)
     d = case.dim
     if shape in ("bell", "bell_section", "ring"):
         from . import bell, section

@@ -285,11 +285,13 @@ class Transfer:
         >= 10 cells, else ``"sorted"``; ``"atomic"`` on GPUs), ``"colour"``, ``"sorted"``
         or ``"atomic"``.
     sort_interp : sort the points by block before interpolating (``None``: on the CPU).
-    block : target block width in cells for sorting/colouring (at least 5).
+    block : target block width in cells for sorting/colouring (at least 5).  12 measured
+        best on 2 CPU threads at 128^3 (8: 10-30 % slower spreading, 32: slower again);
+        with many threads smaller blocks give more parallel work per colour.
     """
 
     def __init__(self, grid: Grid, kernel: str = "ib4", method: str = "auto",
-                 sort_interp: bool | None = None, block: int = 8):
+                 sort_interp: bool | None = None, block: int = 12):
         if method not in METHODS:
             raise ValueError(f"transfer.method: {method!r} is not one of {', '.join(METHODS)}")
         self.grid = grid

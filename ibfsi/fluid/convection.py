@@ -74,3 +74,45 @@ def laplacian_at(u: ti.template(), a: ti.template(), I, n, inv_h2, d: ti.templat
         eb = ti.Vector.unit(d, b, ti.i32)
         acc += (u[a, _wrap(I + eb, n)] - 2.0 * c + u[a, _wrap(I - eb, n)]) * inv_h2[b]
     return acc
+
+
+@ti.func
+def _w1(i, n):
+    """Wrap one index into [0, n) for offsets |i - [0, n)| < n."""
+    j = ti.select(i >= n, i - n, i)
+    return ti.select(j < 0, j + n, j)
+
+
+@ti.func
+def momentum_terms_at(u: ti.template(), a: ti.template(), I, n, inv_h, inv_h2,
+                      d: ti.template()):
+    """(N_a, L u_a) at face I: the same QUICK fluxes and Laplacian as ``convection_at`` and
+    ``laplacian_at``, with the five values of u_a along each axis loaded once and shared
+    by the two fluxes and the Laplacian (the hot loop of the fluid step)."""
+    acc = 0.0
+    lap = 0.0
+    u0 = u[a, I]
+    for b in ti.static(range(d)):
+        Jm2, Jm1, Jp1, Jp2 = I, I, I, I
+        Jm2[b] = _w1(I[b] - 2, n[b])
+        Jm1[b] = _w1(I[b] - 1, n[b])
+        Jp1[b] = _w1(I[b] + 1, n[b])
+        Jp2[b] = _w1(I[b] + 2, n[b])
+        um2, um1, up1, up2 = u[a, Jm2], u[a, Jm1], u[a, Jp1], u[a, Jp2]
+        lap += (up1 - 2.0 * u0 + um1) * inv_h2[b]
+        ub_hi = 0.0
+        ub_lo = 0.0
+        if ti.static(a == b):
+            ub_hi = 0.5 * (u0 + up1)
+            ub_lo = 0.5 * (um1 + u0)
+        else:
+            Ka = I
+            Ka[a] = _w1(I[a] - 1, n[a])
+            Kab = Jp1
+            Kab[a] = Ka[a]
+            ub_hi = 0.5 * (u[b, Jp1] + u[b, Kab])
+            ub_lo = 0.5 * (u[b, I] + u[b, Ka])
+        f_hi = ti.select(ub_hi >= 0, quick(um1, u0, up1), quick(up2, up1, u0))
+        f_lo = ti.select(ub_lo >= 0, quick(um2, um1, u0), quick(up1, u0, um1))
+        acc += (ub_hi * f_hi - ub_lo * f_lo) * inv_h[b]
+    return acc, lap

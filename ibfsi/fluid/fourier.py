@@ -44,6 +44,17 @@ class FourierSolver:
         inv_L[nz] = 1.0 / self.L[nz]
         self.inv_L = inv_L
         self.axes = tuple(range(1, grid.dim + 1))
+        # 1D symbols per axis, padded to one (d, n_max, 2) real array for the Taichi kernel
+        self.hat_shape = tuple(grid.cells[:-1]) + (grid.cells[-1] // 2 + 1,)
+        n_max = max(self.hat_shape)
+        self._D1 = np.zeros((grid.dim, n_max, 2), dtype=self.dtype)
+        self._G1 = np.zeros((grid.dim, n_max, 2), dtype=self.dtype)
+        for a in range(grid.dim):
+            for sym, out in ((self.D[a], self._D1), (self.G[a], self._G1)):
+                v = sym.reshape(-1)
+                out[a, : v.size, 0] = v.real
+                out[a, : v.size, 1] = v.imag
+        self._phi = np.zeros(self.hat_shape, dtype=cdtype)
 
     def forward(self, v: np.ndarray) -> np.ndarray:
         return sfft.rfftn(v, axes=self.axes, workers=backend.fft_workers())
@@ -56,7 +67,22 @@ class FourierSolver:
 
     def stokes_solve(self, sh: np.ndarray, rho_over_dt: float, mu: float,
                      want_pressure: bool = False):
-        """In place on ``sh`` (Fourier coefficients of s): returns (u^{n+1} hat, p hat or None)."""
+        """In place on ``sh`` (Fourier coefficients of s): returns (u^{n+1} hat, p hat or None).
+
+        One fused Taichi pass over the coefficients (``spectral_kernels.stokes_solve``);
+        ``stokes_solve_numpy`` is the same in NumPy (kept as the reference)."""
+        from .spectral_kernels import stokes_solve
+
+        if not sh.flags.c_contiguous:
+            sh = np.ascontiguousarray(sh)
+        view = sh.view(self.dtype).reshape(sh.shape + (2,))
+        phi = self._phi.view(self.dtype).reshape(self._phi.shape + (2,))
+        stokes_solve(view, self._D1, self._G1, self.L, self.inv_L, phi, self.hat_shape,
+                     self.grid.dim, float(rho_over_dt), float(mu), bool(want_pressure))
+        return sh, (self._phi if want_pressure else None)
+
+    def stokes_solve_numpy(self, sh: np.ndarray, rho_over_dt: float, mu: float,
+                           want_pressure: bool = False):
         div = self.divergence_hat(sh)
         phi = div * self.inv_L
         inv_A = 1.0 / (rho_over_dt - 0.5 * mu * self.L)

@@ -100,7 +100,8 @@ class NavierStokes:
         t1 = time.perf_counter()
         sh = self.fourier.forward(self._s)
         sh, ph = self.fourier.stokes_solve(sh, self.rho / dt, self.mu, want_pressure)
-        state.u[...] = self.fourier.inverse(sh)
+        # rebind instead of copying (scipy.fft has no ``out=``): nothing keeps a reference to u
+        state.u = self.fourier.inverse(sh).astype(self.dtype, copy=False)
         if want_pressure:
             state.p[...] = self.fourier.inverse(ph[None])[0]
         t2 = time.perf_counter()

@@ -4,7 +4,7 @@
 import numpy as np
 import taichi as ti
 
-from .convection import convection_at, laplacian_at, _wrap
+from .convection import convection_at, laplacian_at, momentum_terms_at, _wrap
 
 
 @ti.kernel
@@ -19,8 +19,13 @@ def explicit_rhs(u: ti.types.ndarray(), uc: ti.types.ndarray(), n_old: ti.types.
     ih2 = ih * ih
     for a in ti.static(range(d)):
         for I in ti.grouped(ti.ndrange(*shape)):
-            N = convection_at(uc, a, I, n, ih, d)
-            lap = laplacian_at(u, a, I, n, ih2, d)
+            N = 0.0
+            lap = 0.0
+            if ti.static(store):  # uc is u: the fused, load-sharing stencil
+                N, lap = momentum_terms_at(u, a, I, n, ih, ih2, d)
+            else:
+                N = convection_at(uc, a, I, n, ih, d)
+                lap = laplacian_at(u, a, I, n, ih2, d)
             s[a, I] = (rho_over_dt * u[a, I] + 0.5 * mu * lap
                        - rho * (c_new * N - c_old * n_old[a, I]) + f[a, I])
             if ti.static(store):

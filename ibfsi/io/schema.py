@@ -85,7 +85,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "apex_thickness": Key("float", None, "bell: mesoglea thickness at the apex", unit="m", gt=0),
         "margin_thickness": Key("float", None, "bell: mesoglea thickness at the margin", unit="m", gt=0),
         "muscle_fraction": Key("float", None, "bell: muscle band extent from the margin, fraction of the arc to the apex", gt=0, max=1),
-        "mesh_spacing": Key("float", None, "target node spacing (default: half a grid cell in 2D, one in 3D)", unit="m", gt=0),
+        "mesh_spacing": Key("float", None, "target node spacing (default: half a grid cell)", unit="m", gt=0),
         "initial_stretch": Key("floats", None, "affine stretch of the reference shape about its centre at t=0 "
                                "(per-axis factors; e.g. [1.25, 0.8] makes a disk an ellipse)", length=(2, 3), gt=0),
         "point_density": Key("float", 2.0, "IB transfer points per grid cell (IBAMR IB_POINT_DENSITY)", gt=0),

@@ -95,21 +95,51 @@ def test_adjoint(dim, kernel, method):
     assert rel(lhs, rhs) < 1e-12
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_methods_agree_and_colour_is_deterministic(dim):
-    grid = GRIDS[dim]
+@pytest.mark.parametrize("cells", [(40, 30), (20, 15, 25)])
+def test_methods_agree_and_colour_is_deterministic(cells):
+    """Blocks of 5 cells: several blocks per colour (4x2x4 blocks in 3D), uneven widths."""
+    dim = len(cells)
+    grid = Grid(cells, (1.0, 0.8, 1.1)[:dim])
     rng = np.random.default_rng(3)
-    X = random_points(rng, grid, 3000)
-    F = rng.standard_normal((3000, dim))
+    X = random_points(rng, grid, 4000)
+    X[:2000] = 0.3 + 0.05 * rng.standard_normal((2000, dim))  # a crowded clump as well
+    F = rng.standard_normal((4000, dim))
     u = rng.standard_normal(grid.vector_shape)
-    fs = {m: Transfer(grid, method=m).spread(F, X) for m in ("colour", "sorted", "atomic")}
+    fs = {m: Transfer(grid, method=m, block=5).spread(F, X) for m in ("colour", "sorted", "atomic")}
     scale = np.abs(fs["atomic"]).max()
     assert np.abs(fs["colour"] - fs["atomic"]).max() < 1e-13 * scale
     assert np.abs(fs["sorted"] - fs["atomic"]).max() < 1e-13 * scale
-    assert np.array_equal(Transfer(grid, method="colour").spread(F, X), fs["colour"])
-    U1 = Transfer(grid, sort_interp=True).interpolate(u, X)
+    assert np.array_equal(Transfer(grid, method="colour", block=5).spread(F, X), fs["colour"])
+    U1 = Transfer(grid, sort_interp=True, block=5).interpolate(u, X)
     U2 = Transfer(grid, sort_interp=False).interpolate(u, X)
     assert np.array_equal(U1, U2)  # same arithmetic per point, only the traversal differs
+
+
+@pytest.mark.parametrize("kernel", KERNEL_NAMES)
+@pytest.mark.parametrize("n", [10, 11, 23, 64])
+def test_colour_blocks_of_one_colour_never_share_a_face(kernel, n):
+    """The invariant behind the race-free colouring, per axis: the faces / centres touched
+    by points of block j and of block j+2 (same colour) are disjoint, also for points
+    within 1e-13 cells of cell boundaries (rounding may move them to the next cell)."""
+    T = Transfer(Grid((n, n), (1.0, 1.0)), kernel, method="colour", block=5)
+    nb = T._nb[0]
+    rng = np.random.default_rng(12)
+    c = np.arange(n)
+    s = np.concatenate([rng.uniform(0, n, 5000), c, c + 1e-13, c - 1e-13, c + 0.5, c + 0.5 - 1e-13])
+    s = np.mod(s, n)
+    cell = np.minimum(np.floor(s).astype(int), n - 1)
+    block = cell * nb // n
+    touched = [set() for _ in range(nb)]
+    for off in (0.0, 0.5):  # faces along this axis / cell centres
+        for ds in (-1e-12, 0.0, 1e-12):  # the kernel's own arithmetic may round differently
+            base, _ = T.kernel.stencil(s - off + ds)
+            for k in range(T.kernel.support):
+                for j in range(nb):
+                    touched[j].update(np.mod(base[block == j] + k, n).tolist())
+    if nb > 2:
+        for j in range(nb):
+            assert not touched[j] & touched[(j + 2) % nb], (j, nb)
+    assert min(np.bincount(block)) > 0 and n // nb >= 5
 
 
 @pytest.mark.parametrize("dim", [2, 3])
