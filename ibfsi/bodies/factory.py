@@ -104,6 +104,18 @@ def build_activation(case) -> Activation | None:
                       sector_fraction=a["sector_fraction"], sustained=a["profile"] == "step")
 
 
+def transfer_mode(case, grid) -> str:
+    """``body.transfer``; "auto" means nodal for a generated mesh whose target node spacing is
+    at most h / point_density (IBAMR's rule for nodal coupling: about h/2; the longest edges of
+    the structured simplex meshes reach 1.5x that, well inside the 4-cell kernel support) and
+    the strict per-element rule of TransferPoints otherwise (user meshes, coarse spacings)."""
+    mode = case["body.transfer"]
+    if mode != "auto" or case["body.shape"] == "mesh":
+        return mode
+    target = case["body.mesh_spacing"] or 0.5 * min(grid.h)
+    return "nodal" if target <= min(grid.h) / case["body.point_density"] * (1 + 1e-12) else "auto"
+
+
 def build_body(case, grid) -> ImmersedBody:
     mesh, geo, fibres = build_geometry(case, grid)
     act = build_activation(case)
@@ -113,7 +125,7 @@ def build_body(case, grid) -> ImmersedBody:
         c = mesh.points.mean(axis=0) if case["body.center"] is None else np.asarray(case["body.center"])
         x0 = c + (mesh.points - c) * np.asarray(case["body.initial_stretch"])
     body = ImmersedBody(mesh, _material(case), grid, fibres=fibres, tension_of_t=tension_of_t,
-                        x0=x0, kernel=case["body.kernel"], transfer=case["body.transfer"],
+                        x0=x0, kernel=case["body.kernel"], transfer=transfer_mode(case, grid),
                         point_density=case["body.point_density"], geometry=geo,
                         name=case["body.shape"])
     body.activation = act
