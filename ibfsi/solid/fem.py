@@ -26,12 +26,10 @@ def _assemble_elastic_forces(x: ti.types.ndarray(), cells: ti.types.ndarray(),
                              Dm_inv: ti.types.ndarray(), volumes: ti.types.ndarray(),
                              fibres: ti.types.ndarray(), tension: ti.types.ndarray(),
                              mu: float, lam: float, J_floor: float,
-                             force: ti.types.ndarray(), J: ti.types.ndarray(),
-                             min_J: ti.types.ndarray(), d: ti.template()):
+                             force: ti.types.ndarray(), J: ti.types.ndarray(), d: ti.template()):
     for a in range(force.shape[0]):
         for c in ti.static(range(d)):
             force[a, c] = 0.0
-    min_J[0] = 1e30
     for e in range(cells.shape[0]):
         i0 = cells[e, 0]
         Ds = ti.Matrix.zero(float, d, d)
@@ -45,8 +43,7 @@ def _assemble_elastic_forces(x: ti.types.ndarray(), cells: ti.types.ndarray(),
                 B[k, c] = Dm_inv[e, k, c]
         F = Ds @ B
         Je = F.determinant()
-        J[e] = Je
-        ti.atomic_min(min_J[0], Je)
+        J[e] = Je  # (min J is taken on the host: an atomic_min on one address serialises the loop)
         P = neo_hookean_pk1(F, mu, lam, J_floor) + active_fibre_pk1(F, f0, tension[e])
         H = -volumes[e] * (P @ B.transpose())
         for k in ti.static(range(d)):
@@ -85,7 +82,6 @@ class ElasticForces:
         self.volumes = np.ascontiguousarray(mesh.volumes, dtype=dtype)
         self.fibres = np.ascontiguousarray(f0, dtype=dtype)
         self.J = np.ones(n_el, dtype=dtype)
-        self._min_J = np.ones(1, dtype=dtype)
         self._no_tension = np.zeros(n_el, dtype=dtype)
 
     def zeros(self) -> np.ndarray:
@@ -117,8 +113,8 @@ class ElasticForces:
             raise ValueError(f"ElasticForces: out must be a C-contiguous {self.dtype.__name__} array {shape}")
         _assemble_elastic_forces(x, self.cells, self.Dm_inv, self.volumes, self.fibres,
                                  self._tension(tension), self.material.shear_modulus,
-                                 self.material.lam, self.J_floor, out, self.J, self._min_J, self.dim)
-        return float(self._min_J[0])
+                                 self.material.lam, self.J_floor, out, self.J, self.dim)
+        return float(self.J.min())
 
     def energy(self, x, tension=None) -> float:
         """Total discrete energy ``sum_e V_e [W(F_e) + T_e/2 (|F_e f0_e|^2 - |f0_e|^2)]`` (NumPy, float64)."""
