@@ -3,8 +3,10 @@
 * Momentum: an internal (active) stress cannot push the body: a ``uniform``
   activation of the mirror-symmetric bell section gives no turn (|angle| < 0.5 deg),
   and the section stays mirror-symmetric (x -> -x) to round-off.
-* Turning: a ``bidirectional`` wave turns the section; moving the pacemaker to the
-  other margin mirrors the turn (sign flips, magnitude equal).
+* Turning: a ``bidirectional`` wave near the material wave speed (tau = 0.2 s, c_a =
+  0.31 m/s ~ c_t) turns the section toward the margin that fires first (negative
+  angle for the pacemaker at +x); moving the pacemaker to the other margin mirrors
+  the turn (sign flips, magnitude equal).
 * Wave speed (2D ring): the recorded speed scales as sqrt(mu) for mu = 25, 100,
   400 Pa (ratios 2.0 +- 10 %), whatever the arrival threshold.
 """
@@ -44,6 +46,7 @@ def test_bidirectional_turn_mirrors_with_the_pacemaker(tmp_path, tau):
         out[ang] = s["turn_angle_deg"]
     print(f"tau = {tau}: turn angle {out[0.0]:.4f} deg (pacemaker +x), {out[math.pi]:.4f} deg (pacemaker -x)")
     assert abs(out[0.0]) > 0.05                      # it does turn
+    assert out[0.0] < 0                              # toward the +x margin, which fired first
     assert out[0.0] * out[math.pi] < 0               # and the sign flips with the pacemaker
     assert abs(out[0.0] + out[math.pi]) < 1e-6 * abs(out[0.0]) + 1e-9
 
