@@ -9,3 +9,18 @@ from ibfsi import backend
 def taichi_cpu_f64():
     backend.init("cpu", "f64", threads=2)
     yield
+
+
+def _has_cuda() -> bool:
+    import shutil
+
+    return shutil.which("nvidia-smi") is not None
+
+
+def pytest_collection_modifyitems(config, items):
+    if _has_cuda():
+        return
+    skip = pytest.mark.skip(reason="needs an NVIDIA GPU (CUDA backend)")
+    for item in items:
+        if "gpu" in item.keywords:
+            item.add_marker(skip)
