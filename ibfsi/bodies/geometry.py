@@ -12,9 +12,10 @@ the solver's own mesh class.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from math import factorial
 
 import numpy as np
+
+from ..solid.mesh import simplex_volumes  # noqa: F401  (re-exported for the generators)
 
 
 @dataclass
@@ -117,14 +118,6 @@ class BodyGeometry:
 
     def volume(self) -> float:
         return float(self.volumes().sum())
-
-
-def simplex_volumes(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """Signed measure ``det[x1 - x0, ..., xd - x0] / d!`` of each simplex."""
-    x = points[cells]                         # (n, d+1, d)
-    edges = x[:, 1:, :] - x[:, :1, :]         # rows x_i - x_0
-    d = points.shape[1]
-    return np.linalg.det(edges) / factorial(d)
 
 
 def orient_positive(points: np.ndarray, cells: np.ndarray, rel_tol: float = 1e-12) -> np.ndarray:

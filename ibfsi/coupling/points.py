@@ -40,6 +40,8 @@ from types import SimpleNamespace
 import numpy as np
 import taichi as ti
 
+from ..solid.mesh import simplex_volumes
+
 from .. import backend
 from ..grid import Grid
 from .transfer import Transfer
@@ -61,14 +63,6 @@ def barycentric_points(k: int, dim: int) -> np.ndarray:
         rows.append([edges[j + 1] - edges[j] - 1 for j in range(dim + 1)])
     i = np.array(rows, dtype=float)
     return (i + 1.0 / (dim + 1)) / k
-
-
-def simplex_volumes(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """Unsigned volumes ``|det[x_1 - x_0, ..., x_d - x_0]| / d!`` of the simplices."""
-    x = points[cells]
-    dim = points.shape[1]
-    D = x[:, 1:, :] - x[:, :1, :]
-    return np.abs(np.linalg.det(D)) / math.factorial(dim)
 
 
 def _max_edges(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
@@ -160,7 +154,7 @@ class TransferPoints:
         if cells.size and (cells.min() < 0 or cells.max() >= n_nodes):
             raise ValueError("TransferPoints: cells refer to nodes outside points")
         if volumes is None:
-            volumes = simplex_volumes(points, cells)
+            volumes = np.abs(simplex_volumes(points, cells))
         volumes = np.asarray(volumes, dtype=np.float64)
         if volumes.shape != (cells.shape[0],) or np.any(volumes <= 0):
             raise ValueError("TransferPoints: volumes must be positive, one per cell")

@@ -40,6 +40,11 @@ def _edge_matrices(coords: np.ndarray, cells: np.ndarray) -> np.ndarray:
     return np.swapaxes(edges, 1, 2)
 
 
+def simplex_volumes(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Signed measure ``det[x1 - x0, ..., xd - x0] / d!`` of each simplex (area in 2D)."""
+    return np.linalg.det(_edge_matrices(np.asarray(points, dtype=np.float64), cells)) / math.factorial(points.shape[1])
+
+
 class SolidMesh:
     """P1 simplex mesh in its reference configuration.
 

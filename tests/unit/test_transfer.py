@@ -312,7 +312,7 @@ def test_transfer_points_quadrature(dim):
     tp = TransferPoints(grid, pts, cells, point_density=2.0)
     assert tp.mode == "quadrature" and tp.orders.min() >= 2
     # lumped volumes computed from the points equal the P1 lumped volumes
-    V = simplex_volumes(pts, cells)
+    V = np.abs(simplex_volumes(pts, cells))
     m_ref = np.bincount(cells.ravel(), np.repeat(V / (dim + 1), dim + 1), minlength=len(pts))
     np.testing.assert_allclose(tp.node_volumes, m_ref, rtol=1e-13)
     assert abs(tp.point_weights.sum() - V.sum()) < 1e-14
