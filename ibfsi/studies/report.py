@@ -303,7 +303,9 @@ def _section_wave_speed(rows, out: Path, figs: dict) -> list[str]:
         plt = _plt()
         fig, ax = plt.subplots(figsize=FIGSIZE)
         xs = [p for p in pts if p[0] is not None]
-        ax.plot([p[0] for p in xs], [p[2] for p in xs], "o", label="recorded c_r (ibfsi)")
+        for k, lab in enumerate(dict.fromkeys(p[3] for p in xs)):  # one series per sweep (2D, 3D)
+            sel = [p for p in xs if p[3] == lab]
+            ax.plot([p[0] for p in sel], [p[2] for p in sel], "os^v"[k % 4] + "-", label=f"recorded c_r ({lab})")
         ax.plot([p[0] for p in xs], [p[1] for p in xs], "k+", ms=10, label="theory c_t")
         ax.plot(list(PAPER_WAVE_SPEED), list(PAPER_WAVE_SPEED.values()), "s", mfc="none",
                 label="paper c_r")
