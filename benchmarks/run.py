@@ -18,7 +18,8 @@ Measures, on this machine, in this run:
 
 ``--quick`` (CI): 2D 128^2/256^2, 3D 32^3/64^3, a short 2D bell run; it exits
 non-zero only if a same-run ratio regresses past a generous bound (step/FFT floor
-above 8, or the Taichi step slower than the NumPy one), never on an absolute time.
+above 12, or the Taichi step under half the speed of the NumPy one), never on an
+absolute time.
 """
 
 from __future__ import annotations
@@ -40,7 +41,9 @@ sys.path.insert(0, str(HERE.parent))
 
 from fluid_step import measure, print_table  # noqa: E402
 
-BOUNDS = {"step_over_fft_max": 8.0, "taichi_speedup_min": 1.0}
+# generous: a shared CI machine can halve either ratio; these catch a real regression
+# (e.g. a kernel that falls back to serial or to a per-step copy), not noise
+BOUNDS = {"step_over_fft_max": 12.0, "taichi_speedup_min": 0.5}
 
 
 def copy_bandwidth(nbytes=256 * 2 ** 20, repeats=5) -> float:
