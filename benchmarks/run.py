@@ -205,7 +205,8 @@ def main(argv=None):
         cases.append(("bell_turn_2d", {"grid.cells": [512, 512], "time.dt": 2.5e-4}, 50))
         if not a.no_3d_bell:
             cases.append(("bell_turn_3d", {}, 10))
-            cases.append(("bell_turn_3d", {"grid.cells": [128, 128, 128], "time.dt": 5e-4}, 3))
+            # the same bell and dx in a box twice as wide (fewer periodic-image effects)
+            cases.append(("bell_turn_3d", {"grid.cells": [128, 128, 128], "grid.length": [0.16, 0.16, 0.16]}, 3))
     res["cases"] = []
     for name, ov, steps in cases:
         r = case_throughput(name, steps, ov)
