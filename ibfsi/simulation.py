@@ -27,7 +27,7 @@ import numpy as np
 
 from . import __version__, backend
 from .io import output
-from .io.case import Case, CaseError, loads_case
+from .io.case import Case, loads_case
 
 
 class RunDirError(RuntimeError):

@@ -34,7 +34,6 @@ already ``<= h_min / point_density``, otherwise ``"quadrature"``.
 """
 
 import itertools
-import math
 from types import SimpleNamespace
 
 import numpy as np

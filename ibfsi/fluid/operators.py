@@ -1,7 +1,6 @@
 """Taichi stencil kernels on the periodic MAC grid (dimension generic)."""
 
 
-import numpy as np
 import taichi as ti
 
 from .convection import convection_at, laplacian_at, momentum_terms_at, _wrap

@@ -307,7 +307,6 @@ def test_barycentric_points(k, dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_transfer_points_quadrature(dim):
     grid = GRIDS[dim]
-    h = min(grid.h)
     pts, cells = mesh(dim, 3 if dim == 3 else 4, 0.25, 0.65)  # edges of ~1.5-2.5 h: coarse
     tp = TransferPoints(grid, pts, cells, point_density=2.0)
     assert tp.mode == "quadrature" and tp.orders.min() >= 2
