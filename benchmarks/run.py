@@ -66,7 +66,7 @@ def step_bytes(cells, itemsize) -> float:
 
 
 CASE_SCRIPT = r'''
-import json, resource, sys, time
+import json, sys, time
 sys.path.insert(0, {root!r})
 from ibfsi import backend
 from ibfsi.io.case import load_case
@@ -84,7 +84,9 @@ t0 = time.perf_counter()
 for _ in range(n):
     m.step(dt)
 wall = (time.perf_counter() - t0) / n
-rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+# peak RSS of this process: VmHWM (ru_maxrss would include the parent's high-water mark,
+# which Linux carries across fork + exec)
+rss = [int(l.split()[1]) * 1024 for l in open("/proc/self/status") if l.startswith("VmHWM")][0]
 print(json.dumps({{"step_s": wall, "dt": dt, "sim_s_per_hour": dt / wall * 3600, "peak_rss_bytes": rss,
                   "build_s": build, "cells": list(m.grid.cells), "n_nodes": m.body.mesh.n_nodes,
                   "n_points": m.body.transfer.n_points}}))
