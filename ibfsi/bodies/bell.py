@@ -198,6 +198,22 @@ def _zip_rings(ia: np.ndarray, ib: np.ndarray, pa: np.ndarray, pb: np.ndarray) -
     return tris
 
 
+def resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction, h,
+                    h_cells_per_radius: int, who: str):
+    """The defaults of the bell's dimensions (our choices, see the module docstring), checked:
+    returns (BellProfile, node spacing h; default R / h_cells_per_radius)."""
+    R = float(radius)
+    height = HEIGHT_RATIO * R if height is None else float(height)
+    apex_thickness = APEX_THICKNESS_RATIO * R if apex_thickness is None else float(apex_thickness)
+    margin_thickness = MARGIN_THICKNESS_RATIO * R if margin_thickness is None else float(margin_thickness)
+    h = R / h_cells_per_radius if h is None else float(h)
+    if h <= 0:
+        raise ValueError(f"{who}: h must be positive")
+    if not 0.0 <= muscle_fraction <= 1.0:
+        raise ValueError(f"{who}: muscle_fraction must be in [0, 1]")
+    return BellProfile(R, height, apex_thickness, margin_thickness), h
+
+
 def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
             apex_thickness: float | None = None, margin_thickness: float | None = None,
             muscle_fraction: float = MUSCLE_FRACTION, h: float | None = None,
@@ -223,19 +239,13 @@ def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
     apex node, and ``element_data`` with ``sigma`` and ``xi`` of each element
     (mean over its vertices).
     """
-    R = float(radius)
-    height = HEIGHT_RATIO * R if height is None else float(height)
-    apex_thickness = APEX_THICKNESS_RATIO * R if apex_thickness is None else float(apex_thickness)
-    margin_thickness = MARGIN_THICKNESS_RATIO * R if margin_thickness is None else float(margin_thickness)
-    h = R / 16 if h is None else float(h)
-    if h <= 0:
-        raise ValueError("bell_3d: h must be positive")
-    if not 0.0 <= muscle_fraction <= 1.0:
-        raise ValueError("bell_3d: muscle_fraction must be in [0, 1]")
+    prof, h = resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction,
+                              h, 16, "bell_3d")
+    R, height = prof.radius, prof.height
+    apex_thickness, margin_thickness = prof.apex_thickness, prof.margin_thickness
     center = np.asarray(center, dtype=float)
     if center.shape != (3,):
         raise ValueError("bell_3d: center must have 3 entries")
-    prof = BellProfile(R, height, apex_thickness, margin_thickness)
     n_layers = _layers(apex_thickness, h)
 
     h_surf = h

@@ -25,8 +25,8 @@ from math import ceil, pi
 
 import numpy as np
 
-from .bell import (APEX_THICKNESS_RATIO, DEFAULT_RADIUS, HEIGHT_RATIO, MARGIN_THICKNESS_RATIO,
-                   MUSCLE_FRACTION, BellProfile, _layers, _meridional_nodes)
+from .bell import (resolve_profile, DEFAULT_RADIUS, MARGIN_THICKNESS_RATIO,
+                   MUSCLE_FRACTION, _layers, _meridional_nodes)
 from .geometry import (BodyGeometry, azimuth, e_theta, edge_lengths, element_centroids,
                        orient_positive, simplex_volumes)
 
@@ -54,17 +54,11 @@ def bell_section(radius: float = DEFAULT_RADIUS, height: float | None = None,
     mid-thickness nodes of the two margins (angles 0 and pi).  ``apex``: the
     outer apex node; ``axis = (0, 1)``.
     """
-    R = float(radius)
-    height = HEIGHT_RATIO * R if height is None else float(height)
-    apex_thickness = APEX_THICKNESS_RATIO * R if apex_thickness is None else float(apex_thickness)
-    margin_thickness = MARGIN_THICKNESS_RATIO * R if margin_thickness is None else float(margin_thickness)
-    h = R / 32 if h is None else float(h)
-    if h <= 0:
-        raise ValueError("bell_section: h must be positive")
-    if not 0.0 <= muscle_fraction <= 1.0:
-        raise ValueError("bell_section: muscle_fraction must be in [0, 1]")
+    prof, h = resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction,
+                              h, 32, "bell_section")
+    R, height = prof.radius, prof.height
+    apex_thickness, margin_thickness = prof.apex_thickness, prof.margin_thickness
     center = np.asarray(center, dtype=float)
-    prof = BellProfile(R, height, apex_thickness, margin_thickness)
 
     L = _layers(apex_thickness, h)
     sig = _meridional_nodes(prof, h, muscle_fraction, L)      # ascending, apex -> margin
