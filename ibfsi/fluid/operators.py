@@ -16,8 +16,8 @@ def explicit_rhs(u: ti.types.ndarray(), uc: ti.types.ndarray(), n_old: ti.types.
     n = ti.Vector(shape, ti.i32)
     ih = ti.Vector([inv_h[b] for b in ti.static(range(d))], dt=float)
     ih2 = ih * ih
-    for a in ti.static(range(d)):
-        for I in ti.grouped(ti.ndrange(*shape)):
+    for I in ti.grouped(ti.ndrange(*shape)):  # all components of a cell in one iteration (cache reuse)
+        for a in ti.static(range(d)):
             N = 0.0
             lap = 0.0
             if ti.static(store):  # uc is u: the fused, load-sharing stencil
