@@ -32,17 +32,6 @@ def explicit_rhs(u: ti.types.ndarray(), uc: ti.types.ndarray(), n_old: ti.types.
 
 
 @ti.kernel
-def convection(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.template(),
-               d: ti.template(), inv_h: ti.template()):
-    """out_a = N_a(u) = div(u u_a) with QUICK fluxes (see convection.py)."""
-    n = ti.Vector(shape, ti.i32)
-    ih = ti.Vector([inv_h[b] for b in ti.static(range(d))], dt=float)
-    for a in ti.static(range(d)):
-        for I in ti.grouped(ti.ndrange(*shape)):
-            out[a, I] = convection_at(u, a, I, n, ih, d)
-
-
-@ti.kernel
 def divergence(u: ti.types.ndarray(), out: ti.types.ndarray(), shape: ti.template(),
                d: ti.template(), inv_h: ti.template()):
     """(div u)(I) = sum_a (u_a[I + e_a] - u_a[I]) / h_a at cell centres."""

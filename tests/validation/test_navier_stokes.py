@@ -132,3 +132,16 @@ def test_single_precision_step():
         assert ns.max_divergence(st) < 1e-4
     finally:
         backend.init("cpu", "f64", threads=2)
+
+
+@pytest.mark.parametrize("cells", [(16, 12), (8, 10, 6)])
+def test_fused_fourier_kernel_matches_numpy(cells):
+    """The fused Taichi Fourier-space Stokes solve equals its NumPy reference (velocity and pressure)."""
+    g = Grid(cells, tuple(0.5 + 0.1 * a for a in range(len(cells))))
+    fs = FourierSolver(g)
+    s = np.random.default_rng(4).normal(size=g.vector_shape)
+    a_hat, p_hat = fs.stokes_solve(fs.forward(s), 50.0, 0.3, want_pressure=True)
+    a_hat, p_hat = a_hat.copy(), p_hat.copy()
+    b_hat, q_hat = fs.stokes_solve_numpy(fs.forward(s), 50.0, 0.3, want_pressure=True)
+    assert np.abs(a_hat - b_hat).max() < 1e-12 * np.abs(b_hat).max()
+    assert np.abs(p_hat - q_hat).max() < 1e-12 * np.abs(q_hat).max()
