@@ -50,6 +50,14 @@ class FSIModel:
             u = initial.taylor_green(g, 0.0, 0.0, U, c["fluid.wavenumber"], c["fluid.background_velocity"])
         elif kind == "shear_layer":
             u = initial.shear_layer(g, U)
+        elif kind == "file":
+            from .io.case import CaseError
+
+            path = c.base_dir / c["fluid.initial_file"]
+            try:
+                u = initial.load(g, path)
+            except (OSError, ValueError) as e:
+                raise CaseError([f"{c.source}: [fluid] initial_file: {e}"]) from None
         else:
             u = initial.random_field(g, U, c["fluid.seed"])
         self.fluid.set_velocity(self.state, u, project=True)

@@ -10,6 +10,8 @@
 * ``shear_layer``: the double shear layer of Bell, Colella & Glaz (1989) on a
   periodic box (rho = 80 layers, perturbation 0.05), 2D.
 * ``random``: a random field with a smooth spectrum (projected afterwards).
+* ``from_function``: any user field ``u_a = f(x, y[, z])[a]`` sampled at each
+  component's own face locations; ``load``: a field saved with ``np.savez(path, u=u)``.
 """
 
 from __future__ import annotations
@@ -69,4 +71,25 @@ def random_field(grid: Grid, amplitude: float = 1.0, seed: int = 0, k_max: int =
             arg = sum(2 * np.pi * mi * xi / L for mi, xi, L in zip(m, xs, grid.length))
             u[a] += rng.normal() * np.cos(arg + phase)
     u *= amplitude / max(np.sqrt(np.mean(u ** 2)), 1e-300)
+    return u
+
+
+def from_function(grid: Grid, func) -> np.ndarray:
+    """Sample ``func(*coords) -> sequence of d arrays`` at the staggered face locations:
+    component a of the result is taken from ``func`` evaluated on the faces of a."""
+    u = np.zeros(grid.vector_shape)
+    for a in range(grid.dim):
+        xs = grid.coordinates(a)
+        u[a] = np.broadcast_to(np.asarray(func(*xs)[a], dtype=float), grid.cells)
+    return u
+
+
+def load(grid: Grid, path) -> np.ndarray:
+    """A face-velocity field from ``np.savez(path, u=u)``, u of shape (d, N_1, ..., N_d)."""
+    with np.load(path) as z:
+        if "u" not in z.files:
+            raise ValueError(f"{path}: no array 'u'")
+        u = np.asarray(z["u"], dtype=float)
+    if u.shape != grid.vector_shape:
+        raise ValueError(f"{path}: u has shape {u.shape}, the grid needs {grid.vector_shape}")
     return u

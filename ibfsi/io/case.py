@@ -237,6 +237,8 @@ def _cross_checks(data: dict, err) -> None:
             bad_length = True  # the box-fit check below indexes these per axis
     if t["dt"] > t["t_end"]:
         err("time", "dt", f"dt = {t['dt']:g} s is longer than t_end = {t['t_end']:g} s")
+    if (f["initial"] == "file") != (f["initial_file"] is not None):
+        err("fluid", "initial_file", "give initial_file exactly when initial = 'file'")
     if f["initial"] == "taylor_green":
         for n in g["cells"]:
             if n % 2:

@@ -32,7 +32,7 @@ SHAPES_2D = ("disk", "annulus", "ellipse", "ring", "bell_section")
 SHAPES_3D = ("ball", "spherical_shell", "ellipsoid", "bell")
 SHAPES = SHAPES_2D + SHAPES_3D + ("mesh", "none")
 PATTERNS = ("none", "uniform", "bidirectional", "sector")
-INITIAL = ("rest", "taylor_green", "random", "shear_layer")
+INITIAL = ("rest", "taylor_green", "random", "shear_layer", "file")
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "case": {
@@ -57,6 +57,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "background_velocity": Key("floats", None, "uniform velocity added to the initial field "
                                    "(Taylor-Green: a translating vortex array)", unit="m/s", length=(2, 3)),
         "seed": Key("int", 0, "random initial field: RNG seed", min=0),
+        "initial_file": Key("str", None, "initial = 'file': a .npz with array 'u' of shape (d, N_1, ..., N_d), "
+                            "face velocities (m/s); relative to the case file; projected to div u = 0"),
     },
     "time": {
         "t_end": Key("float", REQUIRED, "end time", unit="s", gt=0),

@@ -30,3 +30,4 @@ def test_numpy_reference_matches_taichi_step():
             ns.step(st, dt)
             u = ref.step(u, dt)
         assert np.abs(st.u - u).max() < 1e-11 * np.abs(u).max()
+
