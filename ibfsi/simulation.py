@@ -157,7 +157,12 @@ class Simulation:
         if self.case["output.rerun"]:
             from .io.rerun_log import RerunRecorder
 
-            self.recorder = RerunRecorder(self.out / "recording.rrd", self.model)
+            rrd = self.out / "recording.rrd"
+            k = 1
+            while self.resume and rrd.exists():  # a resumed run keeps the earlier recording
+                rrd = self.out / f"recording.{k}.rrd"
+                k += 1
+            self.recorder = RerunRecorder(rrd, self.model)
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         status, reason = "running", None
         try:
