@@ -83,7 +83,10 @@ def _cmd_bench(args) -> int:
               file=sys.stderr)
         return 1
     sys.argv = [str(bench)] + args.rest
-    runpy.run_path(str(bench), run_name="__main__")
+    try:
+        runpy.run_path(str(bench), run_name="__main__")
+    except SystemExit as e:
+        return int(e.code or 0)
     return 0
 
 
@@ -125,8 +128,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["bench"]:  # everything after "bench" belongs to benchmarks/run.py
+        return _cmd_bench(argparse.Namespace(rest=argv[1:]))
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # e.g. `ibfsi schema | head`
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":
