@@ -5,9 +5,9 @@
 * Explicit IB/FE coupling: the structure's elastic waves travel at
   ``c = sqrt((mu_s + lambda)/rho)`` (neutrally buoyant solid) and must not cross
   more than a fraction of a grid cell per step: ``dt <= C_IB h / c``.
-  C_IB = 0.5 is the empirically safe value for the shipped cases with the
-  IB_4 kernel (cf. the ``dt < C h / c`` estimate in NUMERICS.md; measured limits
-  are reported in tests/validation/test_stability.py).
+  C_IB = 0.5 is a conservative choice (cf. the ``dt < C h / c`` estimate in
+  NUMERICS.md): every shipped case runs at or below it and stays stable; the
+  actual limit of each case has not been bracketed yet.
 """
 
 from __future__ import annotations
