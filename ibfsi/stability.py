@@ -6,8 +6,9 @@
   ``c = sqrt((mu_s + lambda)/rho)`` (neutrally buoyant solid) and must not cross
   more than a fraction of a grid cell per step: ``dt <= C_IB h / c``.
   C_IB = 0.5 is a conservative choice (cf. the ``dt < C h / c`` estimate in
-  NUMERICS.md): every shipped case runs at or below it and stays stable; the
-  actual limit of each case has not been bracketed yet.
+  NUMERICS.md).  Measured: the 2D bell (bell_turn_2d at 128^2, mu = 100 Pa) runs
+  at 4x this estimate and diverges (CFL blow-up) at 8x; the pressurised ring
+  (viscosity 0.1 Pa s) still runs at 8x.
 """
 
 from __future__ import annotations
