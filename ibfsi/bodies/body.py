@@ -16,7 +16,7 @@ from ..solid.mesh import SolidMesh
 
 
 class ImmersedBody:
-    def __init__(self, mesh: SolidMesh, material, grid, *, fibres=None, tension_of_t=None,
+    def __init__(self, mesh: SolidMesh, material, grid, *, fibres=None, activation=None,
                  x0=None, kernel="ib4", transfer="auto", point_density=2.0, geometry=None,
                  name="body"):
         self.name = name
@@ -25,7 +25,9 @@ class ImmersedBody:
         self.geometry = geometry           # BodyGeometry (bells, rings) or None
         self.dtype = backend.real_dtype()
         self.forces = ElasticForces(mesh, material, fibres)
-        self.tension_of_t = tension_of_t   # callable t -> (n_el,) Pa, or None
+        self.activation = activation       # ibfsi.activation.Activation or None
+        # t -> (n_el,) tension in Pa, with the onsets of this body's elements precomputed
+        self.tension_of_t = activation.bind(geometry) if activation is not None else None
         self.x = np.ascontiguousarray(mesh.points if x0 is None else x0, dtype=self.dtype).copy()
         self.x_ref = np.asarray(mesh.points, dtype=np.float64)
         self.velocity = np.zeros_like(self.x)
@@ -36,7 +38,6 @@ class ImmersedBody:
 
         self.transfer = TransferPoints(grid, mesh.points, mesh.cells, point_density=point_density,
                                        mode=transfer, volumes=mesh.volumes, kernel=kernel)
-        self.volume0 = mesh.volume()
 
     # -------------------------------------------------------------- physics
     def tension_at(self, t: float) -> np.ndarray | None:

@@ -119,14 +119,12 @@ def transfer_mode(case, grid) -> str:
 def build_body(case, grid) -> ImmersedBody:
     mesh, geo, fibres = build_geometry(case, grid)
     act = build_activation(case)
-    tension_of_t = act.bind(geo) if act is not None else None
     x0 = None
     if case["body.initial_stretch"] is not None:
         c = mesh.points.mean(axis=0) if case["body.center"] is None else np.asarray(case["body.center"])
         x0 = c + (mesh.points - c) * np.asarray(case["body.initial_stretch"])
-    body = ImmersedBody(mesh, _material(case), grid, fibres=fibres, tension_of_t=tension_of_t,
+    body = ImmersedBody(mesh, _material(case), grid, fibres=fibres, activation=act,
                         x0=x0, kernel=case["body.kernel"], transfer=transfer_mode(case, grid),
                         point_density=case["body.point_density"], geometry=geo,
                         name=case["body.shape"])
-    body.activation = act
     return body

@@ -64,7 +64,7 @@ class NavierStokes:
         self.fourier = FourierSolver(grid, self.dtype)
         self.inv_h = ops.pad3([1.0 / h for h in grid.h])
         self._s = np.zeros(grid.vector_shape, dtype=self.dtype)
-        self._zero_f = np.zeros(grid.vector_shape, dtype=self.dtype)
+        self._zero_f = None  # allocated on the first force-free step only
         self._div = np.zeros(grid.cells, dtype=self.dtype)
         self.timings = {"convection": 0.0, "fourier": 0.0}
 
@@ -85,7 +85,10 @@ class NavierStokes:
 
         g = self.grid
         t0 = time.perf_counter()
-        f = self._zero_f if f is None else f
+        if f is None:
+            if self._zero_f is None:
+                self._zero_f = np.zeros(self.grid.vector_shape, dtype=self.dtype)
+            f = self._zero_f
         if not state.has_n_old:  # midpoint start-up; stores N(u^n) for the next AB2 step
             ops.explicit_rhs(state.u, state.u, state.n_old, f, self._s, g.cells, g.dim,
                              self.inv_h, self.rho, 2 * self.rho / dt, self.mu, 1.0, 0.0, True)
