@@ -11,6 +11,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.fft as sfft
 
+try:
+    import ducc0.fft as dfft
+except ImportError:  # scipy.fft only
+    dfft = None
+
 
 def _quick_face(u, axis):
     """Upwind-biased value at the upper face (i + 1/2) along axis, and the advecting velocity given."""
@@ -47,7 +52,10 @@ def laplacian(v, h):
 
 
 class NumpyNavierStokes:
-    def __init__(self, cells, length, rho, mu, workers=2):
+    def __init__(self, cells, length, rho, mu, workers=2, library="scipy"):
+        if library == "ducc0" and dfft is None:
+            raise ValueError("library 'ducc0' is not installed")
+        self.library = library
         self.cells, self.d = tuple(cells), len(cells)
         self.h = [L / n for L, n in zip(length, cells)]
         self.rho, self.mu, self.workers = rho, mu, workers
@@ -74,9 +82,15 @@ class NumpyNavierStokes:
             s += f
         self.n_old = N
         axes = tuple(range(1, self.d + 1))
-        sh = sfft.rfftn(s, axes=axes, workers=self.workers)
+        if self.library == "ducc0":  # plain calls: new output arrays each time
+            sh = dfft.r2c(s, axes=axes, nthreads=self.workers)
+        else:
+            sh = sfft.rfftn(s, axes=axes, workers=self.workers)
         phi = sum(self.D[a] * sh[a] for a in range(self.d)) * self.inv_L
         inv_A = 1 / (self.rho / dt - 0.5 * self.mu * self.L)
         for a in range(self.d):
             sh[a] = (sh[a] - self.G[a] * phi) * inv_A
+        if self.library == "ducc0":
+            return dfft.c2r(sh, axes=axes, lastsize=self.cells[-1], forward=False, inorm=2,
+                            nthreads=self.workers, allow_overwriting_input=True)
         return sfft.irfftn(sh, s=self.cells, axes=axes, workers=self.workers)

@@ -5,8 +5,9 @@
 Measures, on this machine, in this run:
 * the fluid step (2D 256^2/512^2, 3D 64^3/96^3/128^3; f64 and f32): seconds per
   step, cell updates per second, breakdown (stencil kernel, Fourier solve, rest);
-  the same step in plain NumPy (same algorithm, same scipy.fft): speed-up;
-  the FFT floor (the step's d forward + d inverse real FFTs alone): step/FFT;
+  the same step in plain NumPy (same algorithm, same FFT library): speed-up;
+  the FFT floor (the step's d forward + d inverse real FFTs alone, with the library the
+  step uses: ducc0 when installed; the scipy.fft floor beside it): step/FFT;
   the memory-bandwidth bound (an estimate of the bytes the step must move,
   11 vector fields, over the copy bandwidth measured now): step/bandwidth-bound;
 * the IB part (elastic forces + spreading + two interpolations) of the 3D bell at
@@ -169,9 +170,11 @@ def main(argv=None):
             res[f"{key}_step_s"] = r["step_s"]
             res[f"{key}_numpy_step_s"] = r.get("numpy_step_s")
             res[f"{key}_fft_floor_s"] = r["fft_floor_s"]
+            res[f"{key}_fft_floor_scipy_s"] = r["fft_floor_scipy_s"]
             res[f"{key}_bandwidth_bound_s"] = r["bandwidth_bound_s"]
             res[f"{key}_cell_updates_per_s"] = r["cell_updates_per_s"]
     res["fluid"] = rows
+    res["fft_library"] = rows[0]["fft"] if rows else None
     print(f"# ibfsi benchmarks on {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"copy bandwidth {bw / 1e9:.1f} GB/s")
     print_table(rows)

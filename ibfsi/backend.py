@@ -15,6 +15,7 @@ import numpy as np
 
 ARCHS = ("cpu", "cuda", "vulkan", "metal", "gpu")
 PRECISIONS = ("f64", "f32")
+FFT_LIBRARIES = ("auto", "ducc0", "scipy")
 
 
 @dataclass(frozen=True)
@@ -22,6 +23,7 @@ class BackendConfig:
     arch: str = "cpu"
     precision: str = "f64"
     threads: int = 0  # 0: all cores (os.cpu_count())
+    fft: str = "auto"  # FFT library: auto (ducc0 when installed, else scipy), ducc0, scipy
 
     @property
     def real(self) -> type:
@@ -29,10 +31,16 @@ class BackendConfig:
 
 
 _current: BackendConfig | None = None
+_reset_hooks: list = []
+
+
+def on_reset(hook) -> None:
+    """Register ``hook()`` to run before Taichi is reset (caches of fields and kernels)."""
+    _reset_hooks.append(hook)
 
 
 def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
-         *, force: bool = False) -> BackendConfig:
+         fft: str = "auto", *, force: bool = False) -> BackendConfig:
     """Initialise (or re-initialise) Taichi.
 
     A call with the same settings as the active ones is a no-op unless
@@ -46,12 +54,23 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
     threads = int(threads or 0)
     if threads < 0:
         raise ValueError("backend.threads: must be >= 0 (0 = all cores)")
-    cfg = BackendConfig(arch, precision, threads)
+    if fft not in FFT_LIBRARIES:
+        raise ValueError(f"backend.fft: {fft!r} is not one of {', '.join(FFT_LIBRARIES)}")
+    if fft == "ducc0" and not _has_ducc0():
+        raise ValueError("backend.fft: 'ducc0' is not installed (pip install 'ibfsi[fft]'), "
+                         "or use 'auto' / 'scipy'")
+    cfg = BackendConfig(arch, precision, threads, fft)
     if _current == cfg and not force:
+        return cfg
+    if (_current is not None and not force
+            and (_current.arch, _current.precision, _current.threads) == (arch, precision, threads)):
+        _current = cfg  # only the FFT library changed: Taichi stays as it is
         return cfg
     import taichi as ti
 
     if _current is not None:
+        for hook in _reset_hooks:
+            hook()
         ti.reset()
     kwargs = dict(
         arch={"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan,
@@ -81,6 +100,22 @@ def real_dtype() -> type:
 
 
 def fft_workers() -> int:
-    """Threads for scipy.fft, matching the Taichi CPU thread count."""
+    """Threads for the FFT library, matching the Taichi CPU thread count."""
     cfg = current()
     return cfg.threads or (os.cpu_count() or 1)
+
+
+def _has_ducc0() -> bool:
+    try:
+        import ducc0.fft  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def fft_library() -> str:
+    """The FFT library in use: 'ducc0' (``backend.fft`` auto with ducc0 installed) or 'scipy'."""
+    choice = current().fft
+    if choice == "auto":
+        return "ducc0" if _has_ducc0() else "scipy"
+    return choice

@@ -56,7 +56,7 @@ class Simulation:
         check_time_step(case)  # before the run directory is touched
         self._check_run_dir(overwrite)
         self.backend = backend.init(case["backend.arch"], case["backend.precision"],
-                                    case["backend.threads"])
+                                    case["backend.threads"], case["backend.fft"])
         n = max(1, math.ceil(case["time.t_end"] / case["time.dt"] - 1e-9))
         self.n_steps = n
         self.dt = case["time.t_end"] / n
@@ -108,6 +108,7 @@ class Simulation:
             "taichi_arch": self.backend.arch,
             "precision": self.backend.precision,
             "threads": backend.fft_workers(),
+            "fft": backend.fft_library(),
             "host": output.host(),
             "python": sys.version.split()[0],
             "started": self.started,

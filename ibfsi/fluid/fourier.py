@@ -21,17 +21,19 @@ discrete Stokes system ``A u^{n+1} + G p = s, D u^{n+1} = 0`` is
 from __future__ import annotations
 
 import numpy as np
-import scipy.fft as sfft
 
 from ..grid import Grid
 from .. import backend
+from .fft import RealFFT
 
 
 class FourierSolver:
-    """Precomputed symbols for one grid; rfftn over the spatial axes of (d, N...) arrays."""
+    """Precomputed symbols for one grid; rfftn over the spatial axes of (d, N...) arrays
+    (``fft.RealFFT``: ducc0 or scipy.fft, per ``backend.fft``)."""
 
     def __init__(self, grid: Grid, dtype=None):
         self.grid = grid
+        self.fft = RealFFT(grid.cells)
         self.dtype = dtype or backend.real_dtype()
         cdtype = np.complex128 if self.dtype == np.float64 else np.complex64
         ks = grid.wavenumbers()
@@ -56,11 +58,14 @@ class FourierSolver:
                 out[a, : v.size, 1] = v.imag
         self._phi = np.zeros(self.hat_shape, dtype=cdtype)
 
-    def forward(self, v: np.ndarray) -> np.ndarray:
-        return sfft.rfftn(v, axes=self.axes, workers=backend.fft_workers())
+    def forward(self, v: np.ndarray, buffer: np.ndarray | None = None) -> np.ndarray:
+        """Fourier coefficients of ``v`` (d, N...) or (N...) (written into ``buffer`` when the
+        FFT library can: use the return value)."""
+        return self.fft.forward(v, buffer)
 
-    def inverse(self, vh: np.ndarray) -> np.ndarray:
-        return sfft.irfftn(vh, s=self.grid.cells, axes=self.axes, workers=backend.fft_workers())
+    def inverse(self, vh: np.ndarray, buffer: np.ndarray | None = None,
+                overwrite_input: bool = False) -> np.ndarray:
+        return self.fft.inverse(vh, buffer, overwrite_input)
 
     def divergence_hat(self, vh):
         return sum(self.D[a] * vh[a] for a in range(self.grid.dim))

@@ -29,6 +29,7 @@ from .. import backend
 from ..grid import Grid
 from . import operators as ops
 from .fourier import FourierSolver
+from .padded import padded_stencil
 
 
 class FluidState:
@@ -64,6 +65,10 @@ class NavierStokes:
         self.fourier = FourierSolver(grid, self.dtype)
         self.inv_h = ops.pad3([1.0 / h for h in grid.h])
         self._s = np.zeros(grid.vector_shape, dtype=self.dtype)
+        cdtype = np.complex64 if np.dtype(self.dtype) == np.float32 else np.complex128
+        self._sh = np.zeros((grid.dim,) + self.fourier.hat_shape, dtype=cdtype)  # FFT output
+        self._u_half = None  # start-up step only
+        self._stencil = padded_stencil(grid.cells)  # ghost-padded copy of u + the AB2 rhs kernel
         self._zero_f = None  # allocated on the first force-free step only
         self._div = np.zeros(grid.cells, dtype=self.dtype)
         self.timings = {"convection": 0.0, "fourier": 0.0}
@@ -89,24 +94,27 @@ class NavierStokes:
             if self._zero_f is None:
                 self._zero_f = np.zeros(self.grid.vector_shape, dtype=self.dtype)
             f = self._zero_f
+        fs = self.fourier
+        ps = self._stencil
+        ps.fill(state.u)
         if not state.has_n_old:  # midpoint start-up; stores N(u^n) for the next AB2 step
-            ops.explicit_rhs(state.u, state.u, state.n_old, f, self._s, g.cells, g.dim,
-                             self.inv_h, self.rho, 2 * self.rho / dt, self.mu, 1.0, 0.0, True)
-            sh, _ = self.fourier.stokes_solve(self.fourier.forward(self._s), 2 * self.rho / dt, self.mu)
-            u_half = self.fourier.inverse(sh).astype(self.dtype, copy=False)
+            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, 2 * self.rho / dt, self.mu, 1.0, 0.0)
+            sh, _ = fs.stokes_solve(fs.forward(self._s, self._sh), 2 * self.rho / dt, self.mu)
+            if self._u_half is None:
+                self._u_half = np.zeros_like(self._s)
+            u_half = fs.inverse(sh, self._u_half, overwrite_input=True)
             ops.explicit_rhs(state.u, u_half, state.n_old, f, self._s, g.cells, g.dim,
                              self.inv_h, self.rho, self.rho / dt, self.mu, 1.0, 0.0, False)
         else:
-            ops.explicit_rhs(state.u, state.u, state.n_old, f, self._s, g.cells, g.dim,
-                             self.inv_h, self.rho, self.rho / dt, self.mu, 1.5, 0.5, True)
+            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, self.rho / dt, self.mu, 1.5, 0.5)
         state.has_n_old = True
         t1 = time.perf_counter()
-        sh = self.fourier.forward(self._s)
-        sh, ph = self.fourier.stokes_solve(sh, self.rho / dt, self.mu, want_pressure)
-        # rebind instead of copying (scipy.fft has no ``out=``): nothing keeps a reference to u
-        state.u = self.fourier.inverse(sh).astype(self.dtype, copy=False)
+        sh = fs.forward(self._s, self._sh)
+        sh, ph = fs.stokes_solve(sh, self.rho / dt, self.mu, want_pressure)
+        # u^{n+1} is written over u^n (ducc0) or u is rebound to scipy's new array (no copy)
+        state.u = fs.inverse(sh, state.u, overwrite_input=True)
         if want_pressure:
-            state.p[...] = self.fourier.inverse(ph[None])[0]
+            state.p[...] = fs.inverse(ph[None], overwrite_input=True)[0]
         t2 = time.perf_counter()
         self.timings["convection"] += t1 - t0
         self.timings["fourier"] += t2 - t1

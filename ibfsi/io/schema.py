@@ -43,6 +43,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "arch": Key("str", "cpu", "Taichi backend", choices=("cpu", "cuda", "vulkan", "metal", "gpu")),
         "precision": Key("str", "f64", "floating-point precision", choices=("f64", "f32")),
         "threads": Key("int", 0, "CPU threads for Taichi and the FFT (0 = all cores)", min=0),
+        "fft": Key("str", "auto", "FFT library: auto (ducc0 when installed, else scipy), ducc0, scipy",
+                   choices=("auto", "ducc0", "scipy")),
     },
     "grid": {
         "cells": Key("ints", REQUIRED, "cells per axis (2 or 3 entries)", length=(2, 3), min=4),

@@ -196,6 +196,8 @@ BAD = [
     # choices
     ("bad-precision", "tg2", {"backend.precision": "f16"}, "backend", "precision",
      ["'f16' is not allowed; allowed values: f64, f32"], 1),
+    ("bad-fft-library", "tg2", {"backend.fft": "fftw"}, "backend", "fft",
+     ["'fftw' is not allowed; allowed values: auto, ducc0, scipy"], 1),
     ("bad-arch-suggest", "tg2", {"backend.arch": "cdua"}, "backend", "arch",
      ["'cdua' is not allowed", "allowed values: cpu, cuda", "did you mean 'cuda'?"], 1),
     ("bad-shape", "ring2", {"body.shape": "donut"}, "body", "shape",
