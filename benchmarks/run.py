@@ -102,9 +102,10 @@ def case_throughput(case, steps, overrides=None):
 
 
 def ib_part(grid_cells, bell_h_list, repeats=3):
-    """Force + spread + 2 interpolations of the 3D bell on a 128^3 grid (0.16 m box)."""
+    """Force + spread + 2 interpolations of the bell on a periodic grid: the 3D bell in a 0.16 m
+    box (``grid_cells`` of length 3) or the 2D section in the bell_turn_2d box (length 2)."""
     from ibfsi import backend
-    from ibfsi.bodies import bell
+    from ibfsi.bodies import bell, section
     from ibfsi.coupling.points import TransferPoints
     from ibfsi.grid import Grid
     from ibfsi.solid.fem import ElasticForces
@@ -113,10 +114,14 @@ def ib_part(grid_cells, bell_h_list, repeats=3):
 
     backend.init("cpu", "f64")
     L = 0.16
-    g = Grid(grid_cells, (L,) * len(grid_cells))
+    d = len(grid_cells)
+    g = Grid(grid_cells, (L,) * d)
     rows = []
     for h in bell_h_list:
-        geo = bell.bell_3d(h=h, center=(L / 2, L / 2, L / 2 - 0.006))
+        if d == 3:
+            geo = bell.bell_3d(h=h, center=(L / 2, L / 2, L / 2 - 0.006))
+        else:
+            geo = section.bell_section(h=h, center=(L / 2, L / 2))
         mesh = SolidMesh(geo.points, geo.cells)
         forces = ElasticForces(mesh, NeoHookean(100.0, 200.0), geo.fibres)
         tp = TransferPoints(g, mesh.points, mesh.cells, mode="nodal", volumes=mesh.volumes)
@@ -197,6 +202,13 @@ def main(argv=None):
             n = np.array([r["n_points"] for r in ib], float)
             t = np.array([r["ib_s"] for r in ib])
             res["ib_scaling_exponent"] = float(np.polyfit(np.log(n), np.log(t), 1)[0])
+        ib2 = ib_part((512, 512), [L2 / 512 / 2 for L2 in (0.16,)], repeats=10)
+        res["ib_2d_512"] = ib2
+        fl2 = res.get("fluid_2d_512_step_s")
+        print("\n# IB part, 2D bell section on 512^2 (bell_turn_2d box, nodal at dx/2), f64")
+        for r in ib2:
+            print(f"{r['n_points']:>9} {r['n_elements']:>9} {r['ib_s'] * 1e3:8.2f} {r['points_per_s'] / 1e6:10.2f} "
+                  f"{fl2 * 1e3:9.2f} {r['ib_s'] / fl2:8.2f}")
         if "fluid_3d_64_step_s" in res and fl:
             res["fluid_scaling_exponent_64_128"] = float(np.log(fl / res["fluid_3d_64_step_s"]) / np.log(8.0))
             print(f"scaling: fluid 64^3 -> 128^3 time ratio {fl / res['fluid_3d_64_step_s']:.2f} "

@@ -84,6 +84,14 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
         kwargs["cpu_max_num_threads"] = threads or (os.cpu_count() or 1)
     ti.init(**kwargs)
     _current = cfg
+    if arch != "cpu":
+        import warnings
+
+        warnings.warn(
+            f"backend.arch = {arch!r}: the fluid and solid state are host NumPy arrays in this "
+            "version and the FFT runs on the host, so every kernel launch copies its arrays to "
+            "the device and back; expect it to be slower than arch = 'cpu' (the device-resident "
+            "path is not built yet)", RuntimeWarning, stacklevel=2)
     return cfg
 
 

@@ -77,3 +77,19 @@ def test_backend_fft_choice_is_validated():
         backend.init("cpu", "f64", threads=2, fft="fftw")
     assert backend.init("cpu", "f64", threads=2).fft == "auto"
     assert backend.fft_library() == "ducc0"  # installed with the test extra
+
+
+def test_fluid_step_writes_velocity_in_place_with_ducc0():
+    """With ducc0 the step allocates no new velocity array: u^{n+1} overwrites u^n's buffer."""
+    g = Grid((16, 12), (1.0, 1.0))
+    try:
+        backend.init("cpu", "f64", threads=2, fft="ducc0")
+        ns = NavierStokes(g, 1.0, 0.01)
+        st = ns.new_state()
+        ns.set_velocity(st, initial.random_field(g, 1.0, seed=1))
+        u_buffer = st.u
+        for _ in range(3):
+            ns.step(st, 0.01)
+        assert st.u is u_buffer
+    finally:
+        backend.init("cpu", "f64", threads=2)
