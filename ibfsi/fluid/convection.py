@@ -84,20 +84,31 @@ def _w1(i, n):
 
 
 @ti.func
+def _shift(I, b: ti.template(), k: ti.template(), n, wrap: ti.template()):
+    """I + k e_b, wrapped into [0, n_b) if ``wrap`` (else the caller has ghost layers)."""
+    J = I
+    if ti.static(wrap):
+        J[b] = _w1(I[b] + k, n[b])
+    else:
+        J[b] = I[b] + k
+    return J
+
+
+@ti.func
 def momentum_terms_at(u: ti.template(), a: ti.template(), I, n, inv_h, inv_h2,
-                      d: ti.template()):
+                      d: ti.template(), wrap: ti.template()):
     """(N_a, L u_a) at face I: the same QUICK fluxes and Laplacian as ``convection_at`` and
     ``laplacian_at``, with the five values of u_a along each axis loaded once and shared
-    by the two fluxes and the Laplacian (the hot loop of the fluid step)."""
+    by the two fluxes and the Laplacian (the hot loop of the fluid step).  ``wrap``: index
+    periodically into the (d, N...) array; without, ``u`` is ghost-padded (padded.py)."""
     acc = 0.0
     lap = 0.0
     u0 = u[a, I]
     for b in ti.static(range(d)):
-        Jm2, Jm1, Jp1, Jp2 = I, I, I, I
-        Jm2[b] = _w1(I[b] - 2, n[b])
-        Jm1[b] = _w1(I[b] - 1, n[b])
-        Jp1[b] = _w1(I[b] + 1, n[b])
-        Jp2[b] = _w1(I[b] + 2, n[b])
+        Jm2 = _shift(I, b, -2, n, wrap)
+        Jm1 = _shift(I, b, -1, n, wrap)
+        Jp1 = _shift(I, b, 1, n, wrap)
+        Jp2 = _shift(I, b, 2, n, wrap)
         um2, um1, up1, up2 = u[a, Jm2], u[a, Jm1], u[a, Jp1], u[a, Jp2]
         lap += (up1 - 2.0 * u0 + um1) * inv_h2[b]
         ub_hi = 0.0
@@ -106,10 +117,8 @@ def momentum_terms_at(u: ti.template(), a: ti.template(), I, n, inv_h, inv_h2,
             ub_hi = 0.5 * (u0 + up1)
             ub_lo = 0.5 * (um1 + u0)
         else:
-            Ka = I
-            Ka[a] = _w1(I[a] - 1, n[a])
-            Kab = Jp1
-            Kab[a] = Ka[a]
+            Ka = _shift(I, a, -1, n, wrap)
+            Kab = _shift(Jp1, a, -1, n, wrap)
             ub_hi = 0.5 * (u[b, Jp1] + u[b, Kab])
             ub_lo = 0.5 * (u[b, I] + u[b, Ka])
         f_hi = ti.select(ub_hi >= 0, quick(um1, u0, up1), quick(up2, up1, u0))

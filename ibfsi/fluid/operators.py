@@ -21,7 +21,7 @@ def explicit_rhs(u: ti.types.ndarray(), uc: ti.types.ndarray(), n_old: ti.types.
             N = 0.0
             lap = 0.0
             if ti.static(store):  # uc is u: the fused, load-sharing stencil
-                N, lap = momentum_terms_at(u, a, I, n, ih, ih2, d)
+                N, lap = momentum_terms_at(u, a, I, n, ih, ih2, d, True)
             else:
                 N = convection_at(uc, a, I, n, ih, d)
                 lap = laplacian_at(u, a, I, n, ih2, d)

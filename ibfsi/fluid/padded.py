@@ -9,13 +9,14 @@ and the right-hand side of the CN/AB2 step (navier_stokes.py),
 
     s_a = (rho/dt) u_a + mu/2 L u_a - rho (3/2 N_a(u) - 1/2 N_a^{n-1}) + f_a,   N^{n-1} <- N(u),
 
-is evaluated from ``U`` with the same QUICK fluxes and Laplacian as ``convection.py``
-(``momentum_terms_at``).  Why: with ghosts the stencil needs no periodic index wrap, and a
-field's shape is a compile-time constant, so its addresses fold to constant offsets; cells
-are swept in rows along the last (contiguous) axis.  Measured at 128^3 on 2 cores: copy
-~6 ms + stencil ~45 ms against ~75 ms for the wrap-indexed kernel on the NumPy arrays
-(benchmarks/fluid_step.py).  The results agree with ``operators.explicit_rhs`` to
-round-off (tests/unit/test_padded_stencil.py).
+is evaluated from ``U`` by the same function as the wrap-indexed kernel
+(``convection.momentum_terms_at``, with ``wrap = False``).  Why: with ghosts the stencil
+needs no periodic index wrap, and a field's shape is a compile-time constant, so its
+addresses fold to constant offsets; cells are swept in rows along the last (contiguous)
+axis.  Measured at 128^3 f64 on 2 cores (stencil column of benchmarks/run.py, the copy
+included): 96.9 ms with the wrap-indexed kernel on the NumPy arrays, 51.3 ms with this.
+The results agree with ``operators.explicit_rhs`` to round-off
+(tests/unit/test_padded_stencil.py).
 
 One field per grid shape and precision, cached here and dropped when Taichi is reset.
 """
@@ -25,38 +26,13 @@ import math
 import taichi as ti
 
 from .. import backend
-from .convection import quick
+from .convection import momentum_terms_at
 
 G = 2  # ghost layers: QUICK reaches two cells upwind
 _ROW_TARGET = 4096  # outer (parallel) iterations wanted; Taichi runs <= 512 on one thread
 
 _cache: dict = {}
 backend.on_reset(_cache.clear)
-
-
-@ti.func
-def momentum_terms_padded(U: ti.template(), a: ti.template(), I, inv_h, inv_h2, d: ti.template()):
-    """(N_a, L u_a) at padded index I: ``convection.momentum_terms_at`` without index wrap."""
-    acc = 0.0
-    lap = 0.0
-    u0 = U[a, I]
-    for b in ti.static(range(d)):
-        eb = ti.Vector.unit(d, b, ti.i32)
-        um2, um1, up1, up2 = U[a, I - 2 * eb], U[a, I - eb], U[a, I + eb], U[a, I + 2 * eb]
-        lap += (up1 - 2.0 * u0 + um1) * inv_h2[b]
-        ub_hi = 0.0
-        ub_lo = 0.0
-        if ti.static(a == b):
-            ub_hi = 0.5 * (u0 + up1)
-            ub_lo = 0.5 * (um1 + u0)
-        else:
-            ea = ti.Vector.unit(d, a, ti.i32)
-            ub_hi = 0.5 * (U[b, I + eb] + U[b, I + eb - ea])
-            ub_lo = 0.5 * (U[b, I] + U[b, I - ea])
-        f_hi = ti.select(ub_hi >= 0, quick(um1, u0, up1), quick(up2, up1, u0))
-        f_lo = ti.select(ub_lo >= 0, quick(um2, um1, u0), quick(up1, u0, um1))
-        acc += (ub_hi * f_hi - ub_lo * f_lo) * inv_h[b]
-    return acc, lap
 
 
 def _chunks(cells) -> int:
@@ -112,7 +88,7 @@ class PaddedStencil:
                 for k in range(R[d - 1] * clen, (R[d - 1] + 1) * clen):
                     I = ti.Vector([R[q] for q in ti.static(range(d - 1))] + [k], ti.i32)
                     for a in ti.static(range(d)):
-                        N, lap = momentum_terms_padded(U, a, I + G, ih, ih2, d)
+                        N, lap = momentum_terms_at(U, a, I + G, I, ih, ih2, d, False)
                         s[a, I] = (rho_over_dt * U[a, I + G] + 0.5 * mu * lap
                                    - rho * (c_new * N - c_old * n_old[a, I]) + f[a, I])
                         n_old[a, I] = N
