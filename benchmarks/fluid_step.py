@@ -106,7 +106,7 @@ def main(argv=None):
     p.add_argument("--grids", nargs="+", default=["256x256", "64x64x64", "128x128x128"])
     p.add_argument("--precision", nargs="+", default=["f64"])
     p.add_argument("--repeats", type=int, default=5)
-    p.add_argument("--fft", default="auto", choices=("auto", "ducc0", "scipy"))
+    p.add_argument("--fft", default="auto", choices=backend.FFT_LIBRARIES)
     a = p.parse_args(argv)
     rows = []
     for prec in a.precision:

@@ -202,7 +202,7 @@ def main(argv=None):
             n = np.array([r["n_points"] for r in ib], float)
             t = np.array([r["ib_s"] for r in ib])
             res["ib_scaling_exponent"] = float(np.polyfit(np.log(n), np.log(t), 1)[0])
-        ib2 = ib_part((512, 512), [L2 / 512 / 2 for L2 in (0.16,)], repeats=10)
+        ib2 = ib_part((512, 512), [0.16 / 512 / 2], repeats=10)
         res["ib_2d_512"] = ib2
         fl2 = res.get("fluid_2d_512_step_s")
         print("\n# IB part, 2D bell section on 512^2 (bell_turn_2d box, nodal at dx/2), f64")

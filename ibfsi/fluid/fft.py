@@ -34,8 +34,9 @@ class RealFFT:
         self.cells = tuple(int(n) for n in cells)
         self.dim = len(self.cells)
         self.library = library or backend.fft_library()
-        if self.library not in ("ducc0", "scipy"):
-            raise ValueError(f"backend.fft: {self.library!r} is not one of ducc0, scipy")
+        libraries = tuple(v for v in backend.FFT_LIBRARIES if v != "auto")
+        if self.library not in libraries:
+            raise ValueError(f"backend.fft: {self.library!r} is not one of {', '.join(libraries)}")
         if self.library == "ducc0":
             import ducc0.fft as dfft
 
@@ -54,7 +55,7 @@ class RealFFT:
         workers = backend.fft_workers()
         if self.library == "ducc0":
             if buffer is not None and _fits(buffer, x.shape[:-1] + (self.cells[-1] // 2 + 1,),
-                                            _complex(x.dtype)):
+                                            complex_dtype(x.dtype)):
                 return self._ducc.r2c(x, axes=axes, nthreads=workers, out=buffer)
             return self._ducc.r2c(x, axes=axes, nthreads=workers)
         return self._scipy.rfftn(x, axes=axes, workers=workers)
@@ -76,8 +77,9 @@ class RealFFT:
                                   overwrite_x=overwrite_input)
 
 
-def _complex(dtype) -> type:
-    return np.complex64 if np.dtype(dtype) == np.float32 else np.complex128
+def complex_dtype(real_dtype) -> type:
+    """The complex dtype of the Fourier coefficients of a real array of ``real_dtype``."""
+    return np.complex64 if np.dtype(real_dtype) == np.float32 else np.complex128
 
 
 def _real(dtype) -> type:

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..grid import Grid
 from .. import backend
-from .fft import RealFFT
+from .fft import RealFFT, complex_dtype
 
 
 class FourierSolver:
@@ -35,7 +35,7 @@ class FourierSolver:
         self.grid = grid
         self.fft = RealFFT(grid.cells)
         self.dtype = dtype or backend.real_dtype()
-        cdtype = np.complex128 if self.dtype == np.float64 else np.complex64
+        self.cdtype = cdtype = complex_dtype(self.dtype)
         ks = grid.wavenumbers()
         self.D = [((np.exp(1j * k * h) - 1) / h).astype(cdtype) for k, h in zip(ks, grid.h)]
         self.G = [((1 - np.exp(-1j * k * h)) / h).astype(cdtype) for k, h in zip(ks, grid.h)]
@@ -45,7 +45,6 @@ class FourierSolver:
         nz = self.L != 0
         inv_L[nz] = 1.0 / self.L[nz]
         self.inv_L = inv_L
-        self.axes = tuple(range(1, grid.dim + 1))
         # 1D symbols per axis, padded to one (d, n_max, 2) real array for the Taichi kernel
         self.hat_shape = tuple(grid.cells[:-1]) + (grid.cells[-1] // 2 + 1,)
         n_max = max(self.hat_shape)

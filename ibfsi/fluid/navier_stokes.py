@@ -65,8 +65,7 @@ class NavierStokes:
         self.fourier = FourierSolver(grid, self.dtype)
         self.inv_h = ops.pad3([1.0 / h for h in grid.h])
         self._s = np.zeros(grid.vector_shape, dtype=self.dtype)
-        cdtype = np.complex64 if np.dtype(self.dtype) == np.float32 else np.complex128
-        self._sh = np.zeros((grid.dim,) + self.fourier.hat_shape, dtype=cdtype)  # FFT output
+        self._sh = np.zeros((grid.dim,) + self.fourier.hat_shape, dtype=self.fourier.cdtype)  # FFT output
         self._u_half = None  # start-up step only
         self._stencil = padded_stencil(grid.cells)  # ghost-padded copy of u + the AB2 rhs kernel
         self._zero_f = None  # allocated on the first force-free step only

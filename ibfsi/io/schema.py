@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from .. import backend
+
 
 @dataclass(frozen=True)
 class Key:
@@ -40,11 +42,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "description": Key("str", "", "free text"),
     },
     "backend": {
-        "arch": Key("str", "cpu", "Taichi backend", choices=("cpu", "cuda", "vulkan", "metal", "gpu")),
-        "precision": Key("str", "f64", "floating-point precision", choices=("f64", "f32")),
+        "arch": Key("str", "cpu", "Taichi backend", choices=backend.ARCHS),
+        "precision": Key("str", "f64", "floating-point precision", choices=backend.PRECISIONS),
         "threads": Key("int", 0, "CPU threads for Taichi and the FFT (0 = all cores)", min=0),
         "fft": Key("str", "auto", "FFT library: auto (ducc0 when installed, else scipy), ducc0, scipy",
-                   choices=("auto", "ducc0", "scipy")),
+                   choices=backend.FFT_LIBRARIES),
     },
     "grid": {
         "cells": Key("ints", REQUIRED, "cells per axis (2 or 3 entries)", length=(2, 3), min=4),
