@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..solid.mesh import simplex_volumes  # noqa: F401  (re-exported for the generators)
+from ..solid.mesh import SimplexSizes, simplex_volumes  # simplex_volumes: re-exported for the generators
 
 
 @dataclass
-class BodyGeometry:
+class BodyGeometry(SimplexSizes):
     """A meshed body in its reference configuration.
 
     Attributes
@@ -96,18 +96,6 @@ class BodyGeometry:
             self.arc_fraction = np.asarray(self.arc_fraction, dtype=np.float64)
             if self.arc_fraction.shape != (n_el,):
                 raise ValueError(f"BodyGeometry.arc_fraction: expected shape ({n_el},)")
-
-    @property
-    def dim(self) -> int:
-        return self.points.shape[1]
-
-    @property
-    def n_nodes(self) -> int:
-        return self.points.shape[0]
-
-    @property
-    def n_elements(self) -> int:
-        return self.cells.shape[0]
 
     def volumes(self) -> np.ndarray:
         """Element measures (areas in 2D, volumes in 3D), signed."""

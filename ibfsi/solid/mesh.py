@@ -45,7 +45,24 @@ def simplex_volumes(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
     return np.linalg.det(_edge_matrices(np.asarray(points, dtype=np.float64), cells)) / math.factorial(points.shape[1])
 
 
-class SolidMesh:
+class SimplexSizes:
+    """``dim``, ``n_nodes`` and ``n_elements`` of anything with ``points`` (n, d) and
+    ``cells`` (m, d + 1): the mesh and the generators' BodyGeometry."""
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    @property
+    def n_nodes(self) -> int:
+        return self.points.shape[0]
+
+    @property
+    def n_elements(self) -> int:
+        return self.cells.shape[0]
+
+
+class SolidMesh(SimplexSizes):
     """P1 simplex mesh in its reference configuration.
 
     Attributes (all computed on construction, NumPy):
@@ -102,19 +119,6 @@ class SolidMesh:
         self.node_volumes = np.bincount(cells.ravel(), weights=np.repeat(self.volumes / (d + 1), d + 1),
                                         minlength=n_nodes)
         self._facets: np.ndarray | None = None
-
-    # -- sizes ---------------------------------------------------------------------------------
-    @property
-    def dim(self) -> int:
-        return self.points.shape[1]
-
-    @property
-    def n_nodes(self) -> int:
-        return self.points.shape[0]
-
-    @property
-    def n_elements(self) -> int:
-        return self.cells.shape[0]
 
     def __repr__(self) -> str:
         return (f"SolidMesh(dim={self.dim}, n_nodes={self.n_nodes}, n_elements={self.n_elements}, "

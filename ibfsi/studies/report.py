@@ -428,15 +428,25 @@ def _section_turning(rows, out: Path, figs: dict) -> tuple[list[str], list[_Seri
     return lines, series
 
 
-def _section_circulation(trows_series, out: Path, figs: dict, rows) -> list[str]:
-    lines = ["## Circulation inside and outside the turn (Fig. 5)", ""]
-    need = ["circulation_inside", "circulation_outside"]
-    miss = _missing("Fig. 5", need, rows)
+def _turning_prelude(title: str, fig: str, need: list[str], rows, trows_series, have, what: str):
+    """Heading of a section over the turning series; (lines, series), series None when the
+    section has nothing to show (missing metrics, or no series where ``have`` holds)."""
+    lines = [f"## {title}", ""]
+    miss = _missing(fig, need, rows)
     if miss:
-        return lines + [miss, ""]
-    series = [s for s in trows_series if s.xy(need[0]) and s.xy(need[1])]
+        return lines + [miss, ""], None
+    series = [s for s in trows_series if have(s.xy(k) for k in need)]
     if not series:
-        return lines + ["*Not available:* no single-cycle point with c_a has both circulations.", ""]
+        return lines + [f"*Not available:* no single-cycle point with c_a has {what}.", ""], None
+    return lines, series
+
+
+def _section_circulation(trows_series, out: Path, figs: dict, rows) -> list[str]:
+    need = ["circulation_inside", "circulation_outside"]
+    lines, series = _turning_prelude("Circulation inside and outside the turn (Fig. 5)", "Fig. 5", need,
+                                     rows, trows_series, all, "both circulations")
+    if series is None:
+        return lines
     _plot_vs_ca(series, [("circulation_inside", "o-", "inside"), ("circulation_outside", "s--", "outside")],
                 "circulation (m²/s)", out / "fig5_circulation.png",
                 title="solid: inside, dashed: outside")
@@ -466,14 +476,11 @@ def _section_circulation(trows_series, out: Path, figs: dict, rows) -> list[str]
 
 
 def _section_deformation(trows_series, out: Path, figs: dict, rows) -> list[str]:
-    lines = ["## Hyperextension and contraction (Fig. 3)", ""]
     need = ["hyperextension_pct", "contraction_pct"]
-    miss = _missing("Fig. 3", need, rows)
-    if miss:
-        return lines + [miss, ""]
-    series = [s for s in trows_series if s.xy(need[0]) or s.xy(need[1])]
-    if not series:
-        return lines + ["*Not available:* no single-cycle point with c_a has deformation metrics.", ""]
+    lines, series = _turning_prelude("Hyperextension and contraction (Fig. 3)", "Fig. 3", need,
+                                     rows, trows_series, any, "deformation metrics")
+    if series is None:
+        return lines
     plt = _plt()
     many = len({id(s.sweep) for s in series}) > 1
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.8))
