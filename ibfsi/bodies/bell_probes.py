@@ -34,9 +34,11 @@ are in :mod:`ibfsi.bodies.bell_metrics`; this module schedules them and names th
   ``arrival_threshold * d_ref`` (linearly interpolated between samples).  ``passage_time`` is the
   arrival time at the node opposite the sector centre and ``wave_speed_recorded =
   r pi / passage_time`` (r = body.radius); ``passage_time_spread`` is the relative
-  spread of the passage time for thresholds x0.5 and x2, and ``wave_speed_front``
-  is the slope of a straight-line fit of the arc distance against the arrival time
-  over the nodes outside the sector (offset-free estimate).
+  spread of the passage time for thresholds x0.5 and x2 and ``wave_speed_recorded_min`` /
+  ``_max`` the c_r those give; ``wave_speed_front`` is the slope of a straight-line fit
+  of the arc distance against the arrival time over the nodes outside the sector (an
+  offset-free estimate: a start-up delay shifts every arrival alike and drops out), with
+  ``wave_speed_front_min`` / ``_max`` over the same three thresholds as its error bar.
   ``wave_speed_theory`` = sqrt(mu_s / rho).
 """
 
@@ -52,6 +54,7 @@ from ..diagnostics import Probe
 from . import bell_metrics as bm
 
 SIDES = ("inside", "outside")
+THRESHOLD_FACTORS = (0.5, 1.0, 2.0)   # the arrival threshold x these: the wave-speed error bar
 
 
 class MarginExtremes(Probe):
@@ -289,15 +292,31 @@ class WaveSpeedProbe(Probe):
         out["passage_time"] = float(tp)
         out["wave_speed_recorded"] = self.r * math.pi / tp
         out["wave_speed_ratio"] = out["wave_speed_recorded"] / out["wave_speed_theory"]
-        alt = [self.arrivals(self.thr * f)[-1] for f in (0.5, 2.0)]
+        arrs = {f: (arr if f == 1.0 else self.arrivals(self.thr * f)) for f in THRESHOLD_FACTORS}
+        alt = [arrs[f][-1] for f in (0.5, 2.0)]
         vals = [tp] + [a for a in alt if math.isfinite(a)]
         out["passage_time_thresholds"] = {"x0.5": alt[0], "x1": tp, "x2": alt[1]}
         out["passage_time_spread"] = float((max(vals) - min(vals)) / tp)
-        sel = (self.rel > self.sector_half) & np.isfinite(arr)
-        if sel.sum() >= 3:
-            slope = np.polyfit(arr[sel], self.r * self.rel[sel], 1)[0]
-            out["wave_speed_front"] = float(slope)
+        recorded = [self.r * math.pi / v for v in vals if v > 0]
+        out["wave_speed_recorded_min"] = float(min(recorded))
+        out["wave_speed_recorded_max"] = float(max(recorded))
+        fronts = {f: self.front_speed(a) for f, a in arrs.items()}
+        if fronts[1.0] is not None:
+            out["wave_speed_front"] = fronts[1.0]
+            got = [v for v in fronts.values() if v is not None]
+            out["wave_speed_front_thresholds"] = {f"x{f:g}": fronts[f] for f in THRESHOLD_FACTORS}
+            out["wave_speed_front_min"] = float(min(got))
+            out["wave_speed_front_max"] = float(max(got))
         return out
+
+    def front_speed(self, arr) -> float | None:
+        """Offset-free front speed: the slope ds/dt of the least-squares line s = c (t - t0)
+        through (arrival time, arc distance s = r |theta - theta_p|) over the probed nodes outside
+        the loaded sector; None with fewer than 3 arrivals."""
+        sel = (self.rel > self.sector_half) & np.isfinite(arr)
+        if sel.sum() < 3:
+            return None
+        return float(np.polyfit(arr[sel], self.r * self.rel[sel], 1)[0])
 
     def get_state(self):
         return {"t": self.t, "disp": [list(map(float, d)) for d in self.disp], "steps": self.steps}
