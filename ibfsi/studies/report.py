@@ -5,8 +5,10 @@ series, the points' diagnostics.csv; writes RDIR/report.md and small PNG figures
 to it.  Sections, each written only when the data has what it needs (otherwise the
 report says what is missing):
 
-* wave-speed table: modulus, c_t (summary ``wave_speed_theory``), recorded c_r
-  (``wave_speed_recorded``), c_r/c_t and the paper's c_r (Hoover et al. 2021);
+* wave-speed table: modulus, c_t (summary ``wave_speed_theory``), recorded c_r from the
+  threshold arrival (``wave_speed_recorded``) and from the offset-free front fit
+  (``wave_speed_front``), each with its range over thresholds x0.5 .. x2 (``*_min`` /
+  ``*_max``) as error bar, and the paper's c_r (Hoover et al. 2021);
 * turn angle versus the activation wave speed c_a = r pi / tau (``turn_angle_deg``;
   r = body.radius, tau = activation.passage_time), per modulus, with each modulus's
   material wave speed sqrt(mu/rho) marked (the paper's Fig. 7) and the summary numbers
@@ -25,6 +27,8 @@ import math
 import sys
 from datetime import datetime, timezone
 from pathlib import Path
+
+import numpy as np
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -150,6 +154,10 @@ def _fmt(v, spec=".4g", none="—"):
     if isinstance(v, float) and math.isinf(v):
         return "∞"
     return format(v, spec)
+
+
+def _range(lo, hi) -> str:
+    return "—" if lo is None or hi is None else f"{lo:.4f} – {hi:.4f}"
 
 
 def _cell(c) -> str:
@@ -287,17 +295,26 @@ def _section_wave_speed(rows, out: Path, figs: dict) -> list[str]:
     for r in sorted(wrows, key=lambda r: (r["_sweep"].label, _num(r["_sweep"].case_value(r, MU)) or 0)):
         mu = _num(r["_sweep"].case_value(r, MU))
         ct, cr = _num(r["wave_speed_theory"]), _num(r["wave_speed_recorded"])
+        lo, hi = _num(r.get("wave_speed_recorded_min")), _num(r.get("wave_speed_recorded_max"))
+        cf = _num(r.get("wave_speed_front"))
+        flo, fhi = _num(r.get("wave_speed_front_min")), _num(r.get("wave_speed_front_max"))
         paper = _paper_cr(mu)
-        body.append([_fmt(mu, "g"), _fmt(ct, ".5f"), _fmt(cr, ".5f"), _fmt(cr / ct if ct else None, ".4f"),
-                     _fmt(paper, ".5f"), _fmt(paper / ct if paper and ct else None, ".4f"),
-                     _fmt(cr / paper if paper else None, ".4f"), r["_sweep"].label])
-        pts.append((mu, ct, cr, r["_sweep"].label))
-    lines += _table(["μ (Pa)", "c_t (m/s)", "c_r recorded (m/s)", "c_r/c_t", "paper c_r (m/s)",
-                     "paper c_r/c_t", "c_r / paper c_r", "run"], body)
-    ratios = [cr / ct for _, ct, cr, _ in pts if ct]
+        body.append([_fmt(mu, "g"), _fmt(ct, ".4f"), _fmt(cr, ".4f"), _range(lo, hi),
+                     _fmt(cr / ct if ct else None, ".3f"), _fmt(cf, ".4f"), _range(flo, fhi),
+                     _fmt(cf / ct if cf and ct else None, ".3f"),
+                     _fmt(paper, ".5f"), _fmt(paper / ct if paper and ct else None, ".3f"), r["_sweep"].label])
+        pts.append((mu, ct, cr, r["_sweep"].label, lo, hi, cf, flo, fhi))
+    lines += _table(["μ (Pa)", "c_t (m/s)", "c_r threshold (m/s)", "thresholds x0.5–x2", "c_r/c_t",
+                     "c_r front fit (m/s)", "thresholds x0.5–x2", "front/c_t",
+                     "paper c_r (m/s)", "paper c_r/c_t", "run"], body)
+    lines += ["*c_r threshold*: r π / (arrival opposite the sector at the run's arrival threshold); "
+              "*front fit*: slope of arc distance against arrival time over the margin outside the "
+              "loaded sector (offset-free: a start-up delay drops out). Each range is the estimate "
+              "for thresholds ×0.5 … ×2, the error bar in the figure.", ""]
+    ratios = [p[2] / p[1] for p in pts if p[1]]
     if ratios:
         worst = max(abs(x - 1) for x in ratios)
-        lines += [f"c_r/c_t ranges over {min(ratios):.4f} – {max(ratios):.4f} "
+        lines += [f"Threshold c_r/c_t ranges over {min(ratios):.4f} – {max(ratios):.4f} "
                   f"(largest deviation from 1: {100 * worst:.1f} %; the paper's stayed within 5 %).", ""]
     if any(mu is not None for mu, *_ in pts):
         plt = _plt()
@@ -305,20 +322,31 @@ def _section_wave_speed(rows, out: Path, figs: dict) -> list[str]:
         xs = [p for p in pts if p[0] is not None]
         for k, lab in enumerate(dict.fromkeys(p[3] for p in xs)):  # one series per sweep (2D, 3D)
             sel = [p for p in xs if p[3] == lab]
-            ax.plot([p[0] for p in sel], [p[2] for p in sel], "os^v"[k % 4] + "-", label=f"recorded c_r ({lab})")
+            mus = np.array([p[0] for p in sel])
+            for j, (c, lo, hi, what, mk) in enumerate(
+                    [(2, 4, 5, "threshold", "o"), (6, 7, 8, "front fit", "s")]):
+                y = np.array([np.nan if p[c] is None else p[c] for p in sel], dtype=float)
+                if not np.isfinite(y).any():
+                    continue
+                err = np.array([[0.0 if p[lo] is None else max(p[c] - p[lo], 0.0) for p in sel],
+                                [0.0 if p[hi] is None else max(p[hi] - p[c], 0.0) for p in sel]])
+                ax.errorbar(mus * (1.0 + 0.04 * (2 * k + j - 1)), y, yerr=err, fmt=mk + "-",
+                            capsize=3, mfc="none" if j else None, color=f"C{k}",
+                            label=f"c_r {what} ({lab})")
         ax.plot([p[0] for p in xs], [p[1] for p in xs], "k+", ms=10, label="theory c_t")
-        ax.plot(list(PAPER_WAVE_SPEED), list(PAPER_WAVE_SPEED.values()), "s", mfc="none",
+        ax.plot(list(PAPER_WAVE_SPEED), list(PAPER_WAVE_SPEED.values()), "kD", mfc="none",
                 label="paper c_r")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("shear modulus μ (Pa)")
         ax.set_ylabel("wave speed (m/s)")
-        ax.legend()
+        ax.legend(fontsize="small")
         ax.grid(True, which="both", alpha=0.3)
         _save(fig, out / "wave_speeds.png")
         figs["wave_speeds.png"] = _dirs_of(wrows)
         lines += ["![wave speeds](wave_speeds.png)", "",
-                  f"*wave_speeds.png — data from {', '.join(f'`{d}`' for d in _dirs_of(wrows))}.*", ""]
+                  f"*wave_speeds.png — data from {', '.join(f'`{d}`' for d in _dirs_of(wrows))}; "
+                  "bars: thresholds ×0.5 … ×2.*", ""]
     return lines
 
 

@@ -27,7 +27,10 @@ def make_wave_speed_dir(root: Path) -> Path:
         ct = math.sqrt(mu / RHO)
         rows.append({"index": i, "dir": f"points/{i:04d}", "status": "completed", "error": "",
                      "material.shear_modulus": mu, "wave_speed_theory": ct,
-                     "wave_speed_recorded": ct * (1.0 + 0.01 * (i + 1)), "wall_seconds": 1.0})
+                     "wave_speed_recorded": ct * (1.0 + 0.01 * (i + 1)),
+                     "wave_speed_recorded_min": ct * 0.9, "wave_speed_recorded_max": ct * 1.2,
+                     "wave_speed_front": ct * 0.95, "wave_speed_front_min": ct * 0.94,
+                     "wave_speed_front_max": ct * 0.97, "wall_seconds": 1.0})
     write_csv(d / "results.csv", rows)
     return d
 
@@ -89,7 +92,9 @@ def test_full_report(dirs, tmp_path):
     # the paper's wave speeds and the measured table
     for v in ("0.15906", "0.32221", "0.66139"):
         assert v in md
-    assert "| 25 | 0.15811 | 0.15970 | 1.0100 | 0.15906 |" in md
+    # mu, c_t, threshold c_r and its range, c_r/c_t, front fit and its range, front/c_t, paper
+    assert ("| 25 | 0.1581 | 0.1597 | 0.1423 – 0.1897 | 1.010 | 0.1502 | 0.1486 – 0.1534 | 0.950 "
+            "| 0.15906 | 1.006 |") in md
     # every figure is written, small, and attributed to its run dirs
     figs = ["wave_speeds.png", "fig7_turn_vs_ca.png", "fig5_circulation.png", "fig3_deformation.png",
             "fig6_turn_vs_time.png", "fig8_turn_per_cycle.png"]
@@ -153,7 +158,7 @@ def test_report_gathers_when_results_csv_is_missing(tmp_path):
     (d / "points" / "0000" / "summary.json").write_text(json.dumps(
         {"status": "completed", "reason": None, "wave_speed_theory": 0.316, "wave_speed_recorded": 0.31}))
     md = report.make_report([d], tmp_path / "r").read_text()
-    assert "ibfsi gather" in md and "| 100 | 0.31600 | 0.31000 |" in md
+    assert "ibfsi gather" in md and "| 100 | 0.3160 | 0.3100 | — | 0.981 | — | — | — |" in md
 
 
 def test_report_no_readable_dir(tmp_path, capsys):
