@@ -4,7 +4,7 @@ The Python API (``ibfsi.run``, ``ibfsi.load``, ``ibfsi.sweep``) is in :mod:`ibfs
 importing ibfsi does not initialise Taichi.
 """
 
-__version__ = "0.1.0"
+from .version import __version__  # noqa: F401
 
 
 def run(*args, **kwargs):

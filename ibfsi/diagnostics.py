@@ -1,35 +1,12 @@
-"""Measured quantities: per-row time series (diagnostics.csv) and summary metrics.
-
-A probe has ``row(model)`` (scalars written to diagnostics.csv at each output
-time), optionally ``update(model)`` (called every step, for quantities that need
-every step, e.g. a maximum over the run), ``summary(model, rows)`` (metrics in
-summary.json) and ``get_state``/``set_state`` (JSON-able, saved in checkpoints).
-"""
+"""Probes of the fluid alone (the protocol is :mod:`ibfsi.probe`): kinetic energy,
+divergence, CFL, and the Taylor-Green checks."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .fluid import initial
-
-
-class Probe:
-    name = "probe"
-
-    def row(self, model) -> dict:
-        return {}
-
-    def update(self, model) -> None:
-        pass
-
-    def summary(self, model, rows: list[dict]) -> dict:
-        return {}
-
-    def get_state(self) -> dict:
-        return {}
-
-    def set_state(self, state: dict) -> None:
-        pass
+from .probe import Probe
 
 
 class FluidProbe(Probe):
@@ -40,7 +17,7 @@ class FluidProbe(Probe):
     def __init__(self, dt: float):
         self.dt = dt
 
-    def row(self, model):
+    def row(self, model, fields):
         return {
             "kinetic_energy": model.fluid.kinetic_energy(model.state),
             "max_divergence": model.fluid.max_divergence(model.state),
@@ -91,14 +68,3 @@ class TaylorGreenProbe(Probe):
         rate = -np.polyfit(ts[early], np.log(E[early]), 1)[0]
         return {"ke_decay_rate": float(rate), "ke_decay_rate_theory": float(theory),
                 "l2_error_u": float(abs(rate - theory) / theory)}
-
-
-def make_probes(case, model, dt: float) -> list[Probe]:
-    probes: list[Probe] = [FluidProbe(dt)]
-    if case["fluid.initial"] == "taylor_green" and not case.has_body:
-        probes.append(TaylorGreenProbe())
-    if model.body is not None:
-        from .bodies.probes import body_probes
-
-        probes.extend(body_probes(case, model, dt))
-    return probes

@@ -13,7 +13,12 @@
     figures/          quick-look figures (``ibfsi.io.quicklook``), also ``ibfsi plot RUN``
 
 The time step is made uniform so that an integer number of steps lands exactly
-on t_end: dt_used = t_end / ceil(t_end / dt) <= dt.
+on t_end: dt_used = t_end / ceil(t_end / dt) <= dt.  Every output (diagnostics rows,
+mesh files, rerun frames, checkpoints, snapshots) and every probe's sampling has its
+own schedule (:mod:`ibfsi.schedules`); an output interval of ``output.*_every``
+seconds is due on the first step that reaches each multiple of it, so output times
+never drift from the requested ones.  ``output.checkpoint_wall_every`` adds
+checkpoints every so many seconds of wall time.
 """
 
 from __future__ import annotations
@@ -27,9 +32,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, backend
+from . import backend
+from . import schedules as sched
 from .io import output
 from .io.case import Case, loads_case
+from .output_fields import OutputFields
+from .probe import PRESSURE
+from .version import __version__
 
 
 class RunDirError(RuntimeError):
@@ -37,14 +46,6 @@ class RunDirError(RuntimeError):
 
 
 EXIT_CODES = {"completed": 0, "diverged": 2, "interrupted": 130}
-
-
-def _every(interval, dt, default_steps) -> int:
-    if interval is None:
-        return default_steps
-    if interval <= 0:
-        return 0
-    return max(1, int(round(interval / dt)))
 
 
 class Simulation:
@@ -66,20 +67,28 @@ class Simulation:
         n = max(1, math.ceil(case["time.t_end"] / case["time.dt"] - 1e-9))
         self.n_steps = n
         self.dt = case["time.t_end"] / n
+        from .build import make_probes
         from .model import FSIModel
-        from .diagnostics import make_probes
+        from .bodies.bell_metrics import pacemaker_direction
+        from .io.quicklook import N_SNAPSHOTS
 
         self.model = FSIModel(case)
         self.probes = make_probes(case, self.model, self.dt)
         self.rows: list[dict] = []
-        self.every_diag = _every(case["output.diagnostics_every"], self.dt, max(1, n // 200))
-        self.every_mesh = _every(case["output.mesh_every"], self.dt, 0)
-        self.every_ckpt = _every(case["output.checkpoint_every"], self.dt, 0)
-        self.every_rerun = _every(case["output.rerun_every"] or case["output.mesh_every"]
-                                  or case["output.diagnostics_every"], self.dt, self.every_diag)
-        from .io.quicklook import N_SNAPSHOTS
-
-        self.snap_steps = {int(round(k * n / (N_SNAPSHOTS - 1))) for k in range(N_SNAPSHOTS)}
+        self.e_p = pacemaker_direction(case["activation.pacemaker_angle"], self.model.grid.dim)
+        dt, out = self.dt, case.data["output"]
+        self.schedules = {
+            "diagnostics": sched.interval(out["diagnostics_every"], dt, sched.IterationInterval(max(1, n // 200))),
+            "mesh": sched.interval(out["mesh_every"], dt),
+            "checkpoint": sched.interval(out["checkpoint_every"], dt),
+            "checkpoint_wall": sched.Never() if not out["checkpoint_wall_every"]
+            else sched.WallTimeInterval(out["checkpoint_wall_every"]),
+            "snapshots": sched.AtSteps(int(round(k * n / (N_SNAPSHOTS - 1))) for k in range(N_SNAPSHOTS)),
+        }
+        self.schedules["rerun"] = sched.interval(out["rerun_every"] or out["mesh_every"] or out["diagnostics_every"],
+                                                 dt, self.schedules["diagnostics"])
+        self.sampling = [(p, sched.IterationInterval(p.sample_every)) for p in self.probes if p.sample_every]
+        self.need_pressure = any(PRESSURE in p.needs for p in self.probes)
         self.progress = case["output.progress"] if progress is None else progress
         self.wall_before = 0.0
         self.started = output.now_iso()
@@ -162,7 +171,7 @@ class Simulation:
         else:
             output.atomic_write_text(self.out / "case.toml", self.case.to_toml())
         output.write_json(self.out / "manifest.json", self._manifest("running"))
-        if self.every_mesh and self.model.body is not None:
+        if self.schedules["mesh"] and self.model.body is not None:
             self.mesh_series = output.MeshSeries(self.out / "mesh")
         if self.case["output.rerun"]:
             from .io.rerun_log import RerunRecorder
@@ -186,10 +195,12 @@ class Simulation:
                            desc=self.case["case.name"], mininterval=1.0, file=sys.stderr,
                            dynamic_ncols=True)
             while self.model.steps < self.n_steps:
-                diag_now = self.every_diag and (self.model.steps + 1) % self.every_diag == 0
-                self.model.step(self.dt, want_pressure=bool(diag_now) or self.model.steps + 1 == self.n_steps)
-                for p in self.probes:
-                    p.update(self.model)
+                k = self.model.steps + 1
+                self.model.step(self.dt, want_pressure=k == self.n_steps or (
+                    self.need_pressure and self.schedules["diagnostics"].due(k, k * self.dt)))
+                for p, when in self.sampling:
+                    if when.due(k, self.model.t):
+                        p.sample(self.model)
                 reason = self.model.health(self.dt)
                 if reason:
                     status = "diverged"
@@ -200,7 +211,8 @@ class Simulation:
                     if self.model.steps % 20 == 0:
                         bar.set_postfix(t=f"{self.model.t:.4g}s", cfl=f"{self.model.cfl(self.dt):.2f}",
                                         refresh=False)
-                if self.every_ckpt and self.model.steps % self.every_ckpt == 0:
+                if (self.schedules["checkpoint"].due(k, self.model.t)
+                        or self.schedules["checkpoint_wall"].due(k, self.model.t)):
                     self.write_checkpoint()
                 if self._stop_signal is not None:
                     status = "interrupted"
@@ -220,28 +232,33 @@ class Simulation:
         return self._finish(status, reason)
 
     def _record(self, force=False):
-        m = self.model
-        k = m.steps
-        if force or (self.every_diag and k % self.every_diag == 0):
-            if not self.rows or self.rows[-1]["step"] != k:
-                row = {"t": m.t, "step": k}
-                for p in self.probes:
-                    row.update(p.row(m))
-                self.rows.append(row)
-                if len(self.rows) % 50 == 0:
-                    output.write_csv(self.out / "diagnostics.csv", self.rows)
-        if self.mesh_series is not None and (force or k % self.every_mesh == 0):
-            if not self.mesh_series.entries or self.mesh_series.entries[-1][0] < m.t - 1e-15:
-                self.mesh_series.write(m.t, m.body.to_meshio())
-        if k in self.snap_steps:
+        """Write what is due at the current step (``force``: everything, at step 0 and the end)."""
+        m, k, S = self.model, self.model.steps, self.schedules
+        due = {name: force or S[name].due(k, m.t) for name in ("diagnostics", "mesh", "rerun")}
+        due["mesh"] = due["mesh"] and self.mesh_series is not None
+        due["rerun"] = due["rerun"] and self.recorder is not None
+        due["snapshots"] = S["snapshots"].due(k, m.t)
+        if not any(due.values()):
+            return
+        fields = OutputFields(m, self.e_p)   # derived fields of this time, each formed once
+        if due["diagnostics"] and (not self.rows or self.rows[-1]["step"] != k):
+            row = {"t": m.t, "step": k}
+            for p in self.probes:
+                row.update(p.row(m, fields))
+            self.rows.append(row)
+            if len(self.rows) % 50 == 0:
+                output.write_csv(self.out / "diagnostics.csv", self.rows)
+        if due["mesh"] and (not self.mesh_series.entries or self.mesh_series.entries[-1][0] < m.t - 1e-15):
+            self.mesh_series.write(m.t, m.body.to_meshio())
+        if due["snapshots"]:
             from .io.quicklook import snapshot_arrays
 
             path = self.out / "snapshots" / f"snap_{k:08d}.npz"
             if not path.exists():
                 path.parent.mkdir(exist_ok=True)
-                output.write_npz(path, snapshot_arrays(m))
-        if self.recorder is not None and (force or k % self.every_rerun == 0):
-            self.recorder.log(m, self.rows[-1] if self.rows else {})
+                output.write_npz(path, snapshot_arrays(m, fields))
+        if due["rerun"]:
+            self.recorder.log(m, self.rows[-1] if self.rows else {}, fields)
 
     def _finish(self, status, reason) -> dict:
         m = self.model

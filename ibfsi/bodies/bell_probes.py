@@ -50,7 +50,7 @@ import numpy as np
 
 from ..activation import wrap_angle
 from ..coupling.delta import get_kernel
-from ..diagnostics import Probe
+from ..probe import Probe
 from . import bell_metrics as bm
 
 SIDES = ("inside", "outside")
@@ -59,15 +59,13 @@ THRESHOLD_FACTORS = (0.5, 1.0, 2.0)   # the arrival threshold x these: the wave-
 
 class MarginExtremes(Probe):
     """Running extremes of the inside / outside margin excursions, sampled every
-    ``probe_every`` steps; subclasses give ``excursions(x) -> {side: (rho - rho0) / r}``."""
-
-    every = 1
+    ``probe_every`` steps (``sample_every``) and at every output row; subclasses give
+    ``excursions(x) -> {side: (rho - rho0) / r}``."""
 
     def _init_extremes(self, every: int):
-        self.every = every
+        self.sample_every = every
         self.ext_min = {k: 0.0 for k in SIDES}
         self.ext_max = {k: 0.0 for k in SIDES}
-        self.steps = 0
 
     def excursions(self, x) -> dict:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -79,10 +77,8 @@ class MarginExtremes(Probe):
             self.ext_max[k] = max(self.ext_max[k], e[k])
         return e
 
-    def update(self, model):
-        self.steps += 1
-        if self.steps % self.every == 0:
-            self._sample(model.body.x.astype(np.float64))
+    def sample(self, model):
+        self._sample(model.body.x.astype(np.float64))
 
     def extremes_summary(self) -> dict:
         return {"hyperextension_pct": 100.0 * self.ext_max["outside"],
@@ -91,14 +87,11 @@ class MarginExtremes(Probe):
                 "contraction_inside_pct": -100.0 * self.ext_min["inside"]}
 
     def get_state(self):
-        return {"ext_min": self.ext_min, "ext_max": self.ext_max, "steps": self.steps}
+        return {"ext_min": self.ext_min, "ext_max": self.ext_max}
 
     def set_state(self, s):
-        if not s:
-            return
-        if isinstance(s.get("ext_min"), dict):
+        if s and isinstance(s.get("ext_min"), dict):
             self.ext_min, self.ext_max = dict(s["ext_min"]), dict(s["ext_max"])
-        self.steps = s["steps"]
 
 
 class BellProbe(MarginExtremes):
@@ -132,17 +125,13 @@ class BellProbe(MarginExtremes):
     def excursions(self, x) -> dict:
         return self.frame.excursions(x)
 
-    def circulations(self, model) -> dict:
-        x = model.body.x.astype(np.float64)
-        return bm.stopping_circulations(model.state.u, self.grid, x, self.frame,
-                                        self.circ_radius, self.exclusion)
-
-    def row(self, model):
-        x = model.body.x.astype(np.float64)
+    def row(self, model, fields):
+        x = fields.body_x
         R = self.frame.rotation(x)
         c = bm.centroid(x, self.frame.w)
         e = self._sample(x)
-        gam = self.circulations(model)
+        gam = bm.stopping_circulations(model.state.u, self.grid, x, self.frame, self.circ_radius,
+                                       self.exclusion, plane=fields.turn_plane)
         out = {"turn_angle_deg": self.frame.turn_angle_deg(x, R),
                "axis_turn_deg": self.frame.axis_turn_deg(x)}
         for k, name in enumerate("xyz"[: self.frame.dim]):
@@ -214,8 +203,8 @@ class RingProbe(MarginExtremes):
         c = bm.centroid(x, self.w)
         return {k: (float(np.linalg.norm(x[n] - c)) - self.rho0[k]) / self.r for k, n in self.nodes.items()}
 
-    def row(self, model):
-        e = self._sample(model.body.x.astype(np.float64))
+    def row(self, model, fields):
+        e = self._sample(fields.body_x)
         return {"margin_inside_pct": 100.0 * e["inside"], "margin_outside_pct": 100.0 * e["outside"]}
 
     def summary(self, model, rows):
@@ -242,22 +231,18 @@ class WaveSpeedProbe(Probe):
         self.rel = rel[pick]
         self.X0 = b.x[self.nodes].astype(np.float64).copy()
         self.r = case["body.radius"]
-        self.every = case["diagnostics.probe_every"]
+        self.sample_every = case["diagnostics.probe_every"]
         self.thr = case["diagnostics.arrival_threshold"]
         self.sector_half = case["activation.sector_fraction"] * math.pi
         self.mu, self.rho = case["material.shear_modulus"], case["fluid.density"]
         self.t, self.disp = [], []
-        self.steps = 0
 
-    def update(self, model):
-        self.steps += 1
-        if self.steps % self.every:
-            return
+    def sample(self, model):
         d = np.linalg.norm(model.body.x[self.nodes].astype(np.float64) - self.X0, axis=1)
         self.t.append(model.t)
         self.disp.append(d)
 
-    def row(self, model):
+    def row(self, model, fields):
         d = np.linalg.norm(model.body.x[self.nodes].astype(np.float64) - self.X0, axis=1)
         return {"disp_sector_centre": float(d[0]), "disp_opposite": float(d[-1])}
 
@@ -319,13 +304,12 @@ class WaveSpeedProbe(Probe):
         return float(np.polyfit(arr[sel], self.r * self.rel[sel], 1)[0])
 
     def get_state(self):
-        return {"t": self.t, "disp": [list(map(float, d)) for d in self.disp], "steps": self.steps}
+        return {"t": self.t, "disp": [list(map(float, d)) for d in self.disp]}
 
     def set_state(self, s):
         if s:
             self.t = list(s["t"])
             self.disp = [np.asarray(d) for d in s["disp"]]
-            self.steps = s["steps"]
 
 
 def bell_probes(case, model, dt):

@@ -1,4 +1,4 @@
-"""Diagnostics of immersed bodies (see ibfsi.diagnostics for the probe protocol).
+"""Diagnostics of immersed bodies (the probe protocol is :mod:`ibfsi.probe`).
 
 * ``volume_change``: max over the output times of |V(t)/V(0) - 1|, V the solid's
   volume (sum of the P1 element volumes).
@@ -21,7 +21,8 @@ import math
 
 import numpy as np
 
-from ..diagnostics import Probe
+from ..probe import PRESSURE, Probe
+from .bell_probes import bell_probes
 
 
 class SolidProbe(Probe):
@@ -34,7 +35,6 @@ class SolidProbe(Probe):
         self.dim = b.mesh.dim
         self.loops = self.mesh.boundary_loops() if self.dim == 2 else None
         self.A0 = self._enclosed(b.x)
-        self.max_dv = 0.0
 
     def _enclosed(self, x):
         x = x.astype(np.float64)
@@ -42,7 +42,7 @@ class SolidProbe(Probe):
             return [abs(self.mesh.enclosed_area_of_loop(x, lp)) for lp in self.loops]
         return [self.mesh.enclosed_volume(x)]
 
-    def row(self, model):
+    def row(self, model, fields):
         b = model.body
         A = self._enclosed(b.x)
         out = {"solid_volume_rel": b.volume() / self.V0 - 1.0,
@@ -70,6 +70,7 @@ class SolidProbe(Probe):
 
 class PressureJumpProbe(Probe):
     name = "pressure_jump"
+    needs = frozenset({PRESSURE})
 
     def __init__(self, model):
         c = model.case
@@ -80,7 +81,7 @@ class PressureJumpProbe(Probe):
         self.h = max(g.h)
         self.xc = g.coordinates(None)
 
-    def row(self, model):
+    def row(self, model, fields):
         center = model.body.x.mean(axis=0)
         r2 = sum((xi - ci) ** 2 for xi, ci in zip(self.xc, center))
         r2 = np.broadcast_to(r2, model.grid.cells)
@@ -102,7 +103,7 @@ class PressureJumpProbe(Probe):
 class AspectProbe(Probe):
     name = "aspect"
 
-    def row(self, model):
+    def row(self, model, fields):
         x = model.body.x
         ext = x.max(axis=0) - x.min(axis=0)
         return {"aspect": float(ext[0] / ext[1])}
@@ -128,7 +129,5 @@ def body_probes(case, model, dt) -> list[Probe]:
     if case["body.initial_stretch"] is not None:
         probes.append(AspectProbe())
     if shape in ("bell", "bell_section", "ring"):
-        from .bell_probes import bell_probes
-
         probes.extend(bell_probes(case, model, dt))
     return probes

@@ -86,23 +86,16 @@ def timeseries(run: Path, out: Path) -> Path | None:
     return path
 
 
-def snapshot_arrays(model, e_p=None) -> dict:
-    """What ``snapshots.png`` needs at one time: plane vorticity and the body near the plane."""
-    from ..bodies.bell_metrics import pacemaker_direction, plane_vorticity
-
+def snapshot_arrays(model, fields) -> dict:
+    """What ``snapshots.png`` needs at one time: the turn-plane vorticity of ``fields``
+    (:class:`ibfsi.output_fields.OutputFields`) and the body nodes near that plane."""
     g = model.grid
     out = {"t": np.array(model.t)}
-    if e_p is None:
-        e_p = pacemaker_direction(model.case["activation.pacemaker_angle"], g.dim)
-    if model.body is not None:
-        x = model.body.x.astype(np.float64)
-        origin = x.mean(axis=0)
-    else:
-        origin = np.asarray(g.length) / 2
-    om, S, V, _ = plane_vorticity(model.state.u, g, origin, e_p)
+    om, S, V, _ = fields.turn_plane
     out.update(omega=om.astype(np.float32), s=S[:, 0].astype(np.float32), v=V[0].astype(np.float32))
     if model.body is not None:
-        rel = x - origin
+        x, e_p = fields.body_x, fields.e_p
+        rel = x - fields.centroid
         s_b, v_b = rel @ e_p, rel[:, -1]
         keep = np.ones(len(x), bool)
         if g.dim == 3:  # nodes within one cell of the plane

@@ -4,8 +4,10 @@ Logged on the ``sim_time`` timeline (seconds):
 * ``body/mesh``: the solid's surface (2D: its triangles in the z = 0 plane;
   3D: the boundary triangles) coloured by active tension (nodal average of the
   element tension, blue = 0 to red = max);
-* ``fluid/vorticity``: the vorticity of the symmetry plane (2D: the whole field;
-  3D: the x-z plane through the body centre) as a colour image;
+* ``fluid/vorticity``: the turn-plane vorticity (2D: the whole field; 3D: the
+  vertical plane through the body centroid along the pacemaker direction), the same
+  field the circulations and snapshots use (``OutputFields.turn_plane``), as a
+  colour image;
 * ``diagnostics/<name>``: every scalar of the diagnostics row.
 """
 
@@ -32,24 +34,16 @@ class RerunRecorder:
         s = v / v.max() if v.max() > 0 else v
         return (np.stack([s, 0.2 + 0 * s, 1 - s, 1 + 0 * s], axis=1) * 255).astype(np.uint8)
 
-    def _vorticity(self, model):
-        g = model.grid
-        u = model.state.u
-        v = 1 if g.dim == 2 else 2
-        ux, uv = u[0], u[v]
-        if g.dim == 3:
-            j = g.cells[1] // 2
-            if model.body is not None:
-                j = int(model.body.x[:, 1].mean() / g.h[1]) % g.cells[1]
-            ux, uv = ux[:, j, :], uv[:, j, :]
-        w = (uv - np.roll(uv, 1, 0)) / g.h[0] - (ux - np.roll(ux, 1, 1)) / g.h[v]
+    @staticmethod
+    def _vorticity_image(fields):
+        w = fields.turn_plane[0]
         lim = max(np.abs(w).max(), 1e-30)
         import matplotlib
 
         rgb = matplotlib.colormaps["RdBu_r"](0.5 + 0.5 * w.T[::-1] / lim)[..., :3]
         return (rgb * 255).astype(np.uint8)
 
-    def log(self, model, row: dict):
+    def log(self, model, row: dict, fields):
         rr, rec = self.rr, self.rec
         rec.set_time("sim_time", duration=float(model.t))
         if model.body is not None:
@@ -58,7 +52,7 @@ class RerunRecorder:
                 x = np.concatenate([x, np.zeros((len(x), 1), np.float32)], axis=1)
             rec.log("body/mesh", rr.Mesh3D(vertex_positions=x, triangle_indices=self.tris.astype(np.uint32),
                                            vertex_colors=self._tension_colours(model.body)))
-        rec.log("fluid/vorticity", rr.Image(self._vorticity(model)))
+        rec.log("fluid/vorticity", rr.Image(self._vorticity_image(fields)))
         for k, v in row.items():
             if isinstance(v, (int, float)) and k not in ("step",) and np.isfinite(v):
                 rec.log(f"diagnostics/{k}", rr.Scalars(float(v)))

@@ -73,7 +73,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "output": {
         "diagnostics_every": Key("float", None, "interval of diagnostics.csv rows (default: t_end/200)", unit="s", gt=0),
         "mesh_every": Key("float", 0.0, "interval of solid mesh VTU files (0 = off)", unit="s", min=0),
-        "checkpoint_every": Key("float", 0.0, "interval of checkpoints (0 = only at the end)", unit="s", min=0),
+        "checkpoint_every": Key("float", 0.0, "interval of checkpoints in simulated time (0 = only at the end)", unit="s", min=0),
+        "checkpoint_wall_every": Key("float", 0.0, "interval of checkpoints in wall-clock time (0 = off), e.g. 1800 on a batch system", unit="s", min=0),
         "rerun": Key("bool", False, "write a rerun recording (recording.rrd)"),
         "rerun_every": Key("float", None, "interval of rerun frames (default: mesh_every or diagnostics_every)", unit="s", gt=0),
         "progress": Key("bool", True, "show a progress bar"),

@@ -1,0 +1,59 @@
+"""Vorticity of the MAC velocity field, as the jellyfish measurements and the outputs use it.
+
+Face velocities are averaged to cell centres and differenced centrally (second
+order): ``omega_n = d u_v / d s - d u_s / d v`` on a vertical plane spanned by a
+horizontal unit vector ``e_p`` (``s`` along it) and the vertical ``e_v`` (y in 2D,
+z in 3D).  In 3D the cell-centred ``omega . (e_p x e_z)`` is sampled on the plane by
+trilinear interpolation (``scipy.ndimage.map_coordinates``, periodic).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def cell_velocity(u: np.ndarray) -> np.ndarray:
+    """Face velocities (d, N...) averaged to cell centres."""
+    return np.stack([0.5 * (u[a] + np.roll(u[a], -1, axis=a)) for a in range(u.shape[0])])
+
+
+def ddx(f, axis, h):
+    """Central difference (f[i+1] - f[i-1]) / 2h along ``axis`` (periodic, second order)."""
+    return (np.roll(f, -1, axis=axis) - np.roll(f, 1, axis=axis)) / (2 * h)
+
+
+def plane_vorticity(u: np.ndarray, grid, origin, e_p: np.ndarray):
+    """``omega_n = d u_v/ds - d u_s/dv`` on the turn plane through ``origin``.
+
+    Returns ``(omega, S, V, dA)``: samples on a lattice of spacing ``h`` covering
+    one box period in ``s`` (along ``e_p``) and in ``v`` (vertical), centred on the
+    origin; ``S``, ``V`` are the in-plane offsets from the origin, ``dA`` the area
+    of one sample.
+    """
+    d = grid.dim
+    h = np.asarray(grid.h)
+    U = cell_velocity(np.asarray(u, dtype=np.float64))
+    v = d - 1
+    if d == 2:
+        om = e_p[0] * (ddx(U[1], 0, h[0]) - ddx(U[0], 1, h[1]))
+        # the plane is the grid: sample at cell centres, offsets wrapped about the origin
+        xs = [(np.arange(n) + 0.5) * hh for n, hh in zip(grid.cells, h)]
+        S = (xs[0][:, None] - origin[0] + 0.5 * grid.length[0]) % grid.length[0] - 0.5 * grid.length[0]
+        V = (xs[1][None, :] - origin[1] + 0.5 * grid.length[1]) % grid.length[1] - 0.5 * grid.length[1]
+        S, V = np.broadcast_arrays(S * e_p[0], V)
+        return om, S, V, float(h[0] * h[1])
+    from scipy.ndimage import map_coordinates
+
+    wx = ddx(U[2], 1, h[1]) - ddx(U[1], 2, h[2])
+    wy = ddx(U[0], 2, h[2]) - ddx(U[2], 0, h[0])
+    wn = wx * e_p[1] - wy * e_p[0]          # omega . (e_p x e_z)
+    hs = float(min(h[0], h[1]))
+    n_s = int(round(min(grid.length[0], grid.length[1]) / hs))
+    n_v = grid.cells[2]
+    s = (np.arange(n_s) - n_s // 2) * hs
+    vv = (np.arange(n_v) - n_v // 2) * h[2]
+    S, V = np.meshgrid(s, vv, indexing="ij")
+    P = origin[None, None, :] + S[..., None] * e_p + V[..., None] * np.array([0.0, 0.0, 1.0])
+    idx = [P[..., a] / h[a] - 0.5 for a in range(3)]
+    om = map_coordinates(wn, idx, order=1, mode="grid-wrap")
+    return om, S, V, hs * float(h[2])

@@ -1,0 +1,43 @@
+"""Derived fields at one output time, each computed at most once.
+
+The simulation makes one :class:`OutputFields` for every step at which anything is
+recorded and hands it to the probes' ``row``, the quick-look snapshot and the rerun
+recorder, so that (for instance) the turn-plane vorticity behind the stopping-vortex
+circulations, the snapshot and the recording's image is formed once.
+
+* ``turn_plane`` (``plane_vorticity`` of :mod:`ibfsi.fluid.vorticity`): the vorticity on
+  the vertical plane through the body's volume-weighted centroid (the box centre
+  without a body) along the fixed horizontal direction ``e_p`` (the pacemaker's, x by
+  default); ``(omega, S, V, dA)``.
+* ``centroid``: that origin.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from .fluid.vorticity import plane_vorticity
+
+
+class OutputFields:
+    def __init__(self, model, e_p: np.ndarray):
+        self.model = model
+        self.e_p = np.asarray(e_p, dtype=np.float64)
+
+    @cached_property
+    def body_x(self) -> np.ndarray | None:
+        b = self.model.body
+        return None if b is None else b.x.astype(np.float64)
+
+    @cached_property
+    def centroid(self) -> np.ndarray:
+        if self.body_x is None:
+            return np.asarray(self.model.grid.length, dtype=np.float64) / 2
+        w = self.model.body.mesh.node_volumes
+        return (w[:, None] * self.body_x).sum(axis=0) / w.sum()
+
+    @cached_property
+    def turn_plane(self):
+        return plane_vorticity(self.model.state.u, self.model.grid, self.centroid, self.e_p)
