@@ -71,11 +71,11 @@ import json, sys, time
 sys.path.insert(0, {root!r})
 from ibfsi import backend
 from ibfsi.io.case import load_case
-from ibfsi.model import FSIModel
+from ibfsi.build import build_model
 case = load_case({case!r}, {overrides!r})
 backend.init("cpu", case["backend.precision"], case["backend.threads"])
 t0 = time.perf_counter()
-m = FSIModel(case)
+m = build_model(case)
 build = time.perf_counter() - t0
 dt = case["time.dt"]
 for _ in range(3):
@@ -134,7 +134,7 @@ def ib_part(grid_cells, bell_h_list, repeats=3):
 
         def one():
             tp.grid_to_nodes(u, x, U)
-            forces.forces(x, T, F)
+            forces.nodal_forces(x, T, F)
             tp.nodes_to_grid(F, x, f)
             tp.grid_to_nodes(u, x, U)
 

@@ -36,12 +36,14 @@ tension has abated ~0.75 s after onset, as in Fig. 1K for that run),
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from math import inf, pi
+from typing import Callable
 
 import numpy as np
 
-PATTERNS = ("uniform", "bidirectional", "sector")
+from .keys import Key
+from .registry import Registry
 
 
 def smoothstep(x):
@@ -77,18 +79,50 @@ def wrap_angle(x):
     return pi - np.mod(pi - np.asarray(x, dtype=float), 2 * pi)
 
 
+@dataclass(frozen=True)
+class ActivationPattern:
+    """One ``activation.pattern``: the onset rule ``onset(theta, activation) -> t_on`` (+inf =
+    never), when the first wave reaches the far side, the keys it owns, and whether it needs
+    a body with an azimuth about a vertical axis (``needs_azimuth``)."""
+
+    name: str
+    doc: str
+    onset: Callable[[np.ndarray, "Activation"], np.ndarray]
+    far_side_time: Callable[["Activation"], float]
+    keys: dict[str, Key] = field(default_factory=dict)
+    needs_azimuth: bool = False
+    finite_onsets: bool = True       # False: some elements never fire (their onset is +inf)
+
+
+ACTIVATION_PATTERNS: Registry[ActivationPattern] = Registry("activation", "activation.pattern")
+PATTERNS = ACTIVATION_PATTERNS   # the registered names: ``name in PATTERNS``, ``PATTERNS.names()``
+
+PACEMAKER = Key("float", 0.0, "azimuth of the pacemaker / sector centre", unit="rad", min=-2 * pi, max=2 * pi)
+ACTIVATION_PATTERNS.register(ActivationPattern(
+    "uniform", "every muscle element at once", onset=lambda theta, a: np.zeros_like(theta),
+    far_side_time=lambda a: 0.0))
+ACTIVATION_PATTERNS.register(ActivationPattern(
+    "bidirectional", "two waves from the pacemaker meet on the far side after passage_time",
+    onset=lambda theta, a: a.passage_time * np.abs(wrap_angle(theta - a.pacemaker_angle)) / pi,
+    far_side_time=lambda a: float(a.passage_time),
+    keys={"passage_time": Key("float", 0.1, "bidirectional: time tau for the waves to reach theta = pi",
+                              unit="s", gt=0),
+          "pacemaker_angle": PACEMAKER}))
+ACTIVATION_PATTERNS.register(ActivationPattern(
+    "sector", "a sector of the margin about the pacemaker, at once (the wave-speed test)",
+    onset=lambda theta, a: np.where(np.abs(wrap_angle(theta - a.pacemaker_angle))
+                                    <= a.sector_fraction * pi * (1 + 1e-12), 0.0, inf),
+    far_side_time=lambda a: inf, needs_azimuth=True, finite_onsets=False,
+    keys={"pacemaker_angle": PACEMAKER,
+          "sector_fraction": Key("float", 0.125, "sector pattern: fraction of the margin circle stressed",
+                                 gt=0, max=1)}))
+
+
 def activation_time(theta, pattern: str = "bidirectional", passage_time: float = 10**-0.4,
                     pacemaker_angle: float = 0.0, sector_fraction: float = 1 / 8) -> np.ndarray:
     """Onset time ``t_on`` of each element (see the module docstring); ``+inf`` = never."""
-    theta = np.asarray(theta, dtype=float)
-    if pattern == "uniform":
-        return np.zeros_like(theta)
-    if pattern == "bidirectional":
-        return passage_time * np.abs(wrap_angle(theta - pacemaker_angle)) / pi
-    if pattern == "sector":
-        inside = np.abs(wrap_angle(theta - pacemaker_angle)) <= sector_fraction * pi * (1 + 1e-12)
-        return np.where(inside, 0.0, inf)
-    raise ValueError(f"activation.pattern: {pattern!r} is not one of {', '.join(PATTERNS)}")
+    return Activation(pattern=pattern, passage_time=passage_time, pacemaker_angle=pacemaker_angle,
+                      sector_fraction=sector_fraction).onset(theta)
 
 
 @dataclass(frozen=True)
@@ -114,8 +148,9 @@ class Activation:
     sustained: bool = False
 
     def __post_init__(self):
-        if self.pattern not in PATTERNS:
-            raise ValueError(f"activation.pattern: {self.pattern!r} is not one of {', '.join(PATTERNS)}")
+        if self.pattern not in ACTIVATION_PATTERNS:
+            raise ValueError(f"activation.pattern: {self.pattern!r} is not one of "
+                             f"{', '.join(ACTIVATION_PATTERNS.names())}")
         if min(self.rise, self.hold, self.release) < 0 or self.passage_time < 0:
             raise ValueError("activation: rise, hold, release and passage_time must be >= 0")
         if not 0 < self.sector_fraction <= 1:
@@ -142,18 +177,17 @@ class Activation:
     def far_side_time(self) -> float:
         """When the (first) activation wave reaches the far side: tau for
         ``bidirectional``, 0 for ``uniform``, inf for ``sector`` (never)."""
-        return {"uniform": 0.0, "bidirectional": float(self.passage_time), "sector": inf}[self.pattern]
+        return ACTIVATION_PATTERNS[self.pattern].far_side_time(self)
 
     def end_time(self) -> float:
         """Time after which no element is active any more (inf if never ends)."""
         if self.sustained or self.cycles is None:
             return inf
-        last_onset = 0.0 if self.pattern == "sector" else self.far_side_time()
+        last_onset = self.far_side_time() if ACTIVATION_PATTERNS[self.pattern].finite_onsets else 0.0
         return (int(self.cycles) - 1) * (self.period or 0.0) + last_onset + self.duration
 
     def onset(self, theta) -> np.ndarray:
-        return activation_time(theta, self.pattern, self.passage_time, self.pacemaker_angle,
-                               self.sector_fraction)
+        return ACTIVATION_PATTERNS[self.pattern].onset(np.asarray(theta, dtype=float), self)
 
     def profile(self, t_local):
         if self.sustained:

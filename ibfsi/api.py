@@ -82,7 +82,7 @@ class SweepRun:
 
     @property
     def results(self) -> list[dict]:
-        from .studies.report import read_results_csv
+        from .studies.report_data import read_results_csv
 
         return read_results_csv(self.path / "results.csv")
 

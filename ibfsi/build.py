@@ -1,21 +1,139 @@
-"""From a validated case to the objects of a run: the model's probes.
+"""The translation layer: a validated case becomes the model's objects.
 
-The one place that decides which probes a case gets (fluid probes always; the
-Taylor-Green checks for a body-free Taylor-Green case; the body's probes, which its
-shape decides, see :func:`ibfsi.bodies.probes.body_probes`).
+This module (with the registry entries' own builders) is the one place that reads
+a case; every constructor it calls takes explicit arguments:
+
+* :func:`build_model`: the grid, the Navier-Stokes solver, the initial velocity
+  (``fluid.initial`` registry), and the immersed body;
+* :func:`build_body`: mesh and fibres (``body.shape`` registry), the neo-Hookean
+  material (Lame lambda from :func:`ibfsi.solid.moduli.lame_lambda`), the activation
+  (``activation.pattern`` registry), the transfer points;
+* :func:`make_probes`: the probes (``PROBES`` registry) of this case.
 """
 
 from __future__ import annotations
 
-from .bodies.probes import body_probes
-from .diagnostics import FluidProbe, TaylorGreenProbe
-from .probe import Probe
+import dataclasses
+
+import numpy as np
+
+from . import backend
+from .activation import Activation
+from .bodies.body import ImmersedBody
+from .catalog import BODY_SHAPES, INITIAL_FIELDS, PROBES
+from .grid import Grid
+from .probe import ALWAYS, OF_SHAPE, WITH_BODY, Probe
+from .solid.materials import NeoHookean
+from .solid.moduli import lame_lambda
+
+
+def grid_of(case) -> Grid:
+    return Grid(list(case.grid.cells), list(case.grid.length))
+
+
+def body_center(case) -> np.ndarray:
+    """``body.center``, else the box centre; a bell's height is centred in the box."""
+    b = case.body
+    if b.center is not None:
+        return np.asarray(b.center, float)
+    c = np.asarray(case.grid.length, float) / 2
+    entry = BODY_SHAPES[b.shape]
+    if entry.height is not None:
+        c[-1] -= entry.height(b) / 2
+    return c
+
+
+def build_geometry(case, grid):
+    """(mesh, geometry or None, fibres or None) of the case's body."""
+    b = case.body
+    if b.mesh_file is not None:
+        b = dataclasses.replace(b, mesh_file=str(case.base_dir / b.mesh_file))
+    # default node spacing: half a grid cell, so that nodal spreading/interpolation does not
+    # leak (IBAMR's rule of thumb); coarser meshes switch to quadrature points (body.transfer)
+    h = b.mesh_spacing or 0.5 * min(grid.h)
+    try:
+        mesh, geo, fibres = BODY_SHAPES[b.shape].build(b, body_center(case), h)
+    except ValueError as e:
+        if b.shape != "mesh":
+            raise
+        from .io.case import CaseError
+
+        raise CaseError([f"{case.source}: [body] mesh_file: {e}"]) from None
+    if geo is not None and case.activation.muscle == "all":
+        geo.muscle = np.ones(len(geo.cells), dtype=bool)
+    return mesh, geo, fibres
+
+
+def build_activation(case) -> Activation | None:
+    a = case.activation
+    if a.pattern == "none":
+        return None
+    t_max = a.tension if a.tension is not None else a.tension_ratio * case.material.shear_modulus
+    return Activation(pattern=a.pattern, t_max=t_max, passage_time=a.passage_time,
+                      pacemaker_angle=a.pacemaker_angle, rise=a.rise, hold=a.hold,
+                      release=a.release, period=a.period, cycles=a.cycles,
+                      sector_fraction=a.sector_fraction, sustained=a.profile == "step")
+
+
+def transfer_mode(case, grid) -> str:
+    """``body.transfer``; "auto" means nodal for a generated mesh whose target node spacing is
+    at most h / point_density (IBAMR's rule for nodal coupling: about h/2; the longest edges of
+    the structured simplex meshes reach 1.5x that, well inside the 4-cell kernel support) and
+    the strict per-element rule of TransferPoints otherwise (user meshes, coarse spacings)."""
+    b = case.body
+    if b.transfer != "auto" or b.shape == "mesh":
+        return b.transfer
+    target = b.mesh_spacing or 0.5 * min(grid.h)
+    return "nodal" if target <= min(grid.h) / b.point_density * (1 + 1e-12) else "auto"
+
+
+def build_body(case, grid) -> ImmersedBody:
+    mesh, geo, fibres = build_geometry(case, grid)
+    b = case.body
+    x0 = None
+    if b.initial_stretch is not None:
+        c = mesh.points.mean(axis=0) if b.center is None else np.asarray(b.center)
+        x0 = c + (mesh.points - c) * np.asarray(b.initial_stretch)
+    m = case.material
+    material = NeoHookean(m.shear_modulus, lame_lambda(m.shear_modulus, m.bulk_modulus))
+    return ImmersedBody(mesh, material, grid, fibres=fibres, activation=build_activation(case),
+                        x0=x0, kernel=b.kernel, transfer=transfer_mode(case, grid),
+                        point_density=b.point_density, geometry=geo, name=b.shape)
+
+
+def initial_velocity(case, grid) -> np.ndarray:
+    f = case.fluid
+    try:
+        return INITIAL_FIELDS[f.initial].build(grid, f, case.base_dir)
+    except (OSError, ValueError) as e:
+        if f.initial != "file":
+            raise
+        from .io.case import CaseError
+
+        raise CaseError([f"{case.source}: [fluid] initial_file: {e}"]) from None
+
+
+def build_model(case):
+    from .model import FSIModel
+
+    grid = grid_of(case)
+    dtype = backend.real_dtype()
+    body = build_body(case, grid) if case.has_body else None
+    return FSIModel(grid, density=case.fluid.density, viscosity=case.fluid.viscosity, dtype=dtype,
+                    body=body, initial_velocity=initial_velocity(case, grid),
+                    cfl_limit=case.time.cfl_limit)
 
 
 def make_probes(case, model, dt: float) -> list[Probe]:
-    probes: list[Probe] = [FluidProbe(dt)]
-    if case["fluid.initial"] == "taylor_green" and not case.has_body:
-        probes.append(TaylorGreenProbe())
-    if model.body is not None:
-        probes.extend(body_probes(case, model, dt))
+    """Every registered probe whose scope covers this case and whose builder accepts it, in
+    registration order (so diagnostics.csv columns keep their order)."""
+    listed = BODY_SHAPES[case.body.shape].probes if case.has_body else ()
+    probes: list[Probe] = []
+    for entry in PROBES:
+        wanted = (entry.scope == ALWAYS or (entry.scope == WITH_BODY and case.has_body)
+                  or (entry.scope == OF_SHAPE and entry.name in listed))
+        if wanted:
+            p = entry.build(case, model, dt)
+            if p is not None:
+                probes.append(p)
     return probes

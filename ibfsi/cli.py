@@ -22,7 +22,7 @@ def _cmd_run(args) -> int:
                 raise RunDirError("missing CASE.toml (or --resume DIR)")
             overrides = dict(parse_override(s) for s in args.set or [])
             case = load_case(args.case, overrides)
-            out = Path(args.out or Path("runs") / case["case.name"])
+            out = Path(args.out or Path("runs") / case.case.name)
         if args.threads is not None:
             if args.threads < 0:
                 raise CaseError(["--threads: must be >= 0 (0 = all cores)"])

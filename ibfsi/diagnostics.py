@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .fluid import initial
-from .probe import Probe
+from .probe import ALWAYS, PROBES, Probe, ProbeEntry
 
 
 class FluidProbe(Probe):
@@ -46,25 +46,41 @@ class TaylorGreenProbe(Probe):
 
     name = "taylor_green"
 
+    def __init__(self, nu: float, amplitude: float, wavenumber: int, background, t_end: float):
+        self.nu, self.amplitude, self.wavenumber = nu, amplitude, wavenumber
+        self.background, self.t_end = background, t_end
+
     def summary(self, model, rows):
-        c, g = model.case, model.grid
-        nu = c["fluid.viscosity"] / c["fluid.density"]
+        g, nu = model.grid, self.nu
         if g.dim == 2:
-            ex = initial.taylor_green(g, model.t, nu, c["fluid.amplitude"], c["fluid.wavenumber"],
-                                      c["fluid.background_velocity"])
-            bg = np.zeros(g.dim) if c["fluid.background_velocity"] is None else np.asarray(c["fluid.background_velocity"])
+            ex = initial.taylor_green(g, model.t, nu, self.amplitude, self.wavenumber, self.background)
+            bg = np.zeros(g.dim) if self.background is None else np.asarray(self.background)
             ref = ex - bg.reshape((g.dim,) + (1,) * g.dim)
             err = np.linalg.norm(model.state.u - ex) / np.linalg.norm(ref)
             return {"l2_error_u": float(err)}
         # discrete eigenvalue of the Laplacian for the modes of u (|m| = wavenumber per axis)
-        k2 = sum((4 / h ** 2) * np.sin((2 * np.pi * c["fluid.wavenumber"] / L) * h / 2) ** 2
+        k2 = sum((4 / h ** 2) * np.sin((2 * np.pi * self.wavenumber / L) * h / 2) ** 2
                  for h, L in zip(g.h, g.length))
         theory = 2 * nu * k2
         ts = np.array([r["t"] for r in rows])
         E = np.array([r["kinetic_energy"] for r in rows])
-        early = ts <= 0.1 * c["time.t_end"] + 1e-12
+        early = ts <= 0.1 * self.t_end + 1e-12
         if early.sum() < 2:
             early = np.arange(len(ts)) < max(2, len(ts) // 10)
         rate = -np.polyfit(ts[early], np.log(E[early]), 1)[0]
         return {"ke_decay_rate": float(rate), "ke_decay_rate_theory": float(theory),
                 "l2_error_u": float(abs(rate - theory) / theory)}
+
+
+def _taylor_green(case, model, dt):
+    f = case.fluid
+    if f.initial != "taylor_green" or case.has_body:
+        return None
+    return TaylorGreenProbe(f.viscosity / f.density, f.amplitude, f.wavenumber, f.background_velocity,
+                            case.time.t_end)
+
+
+PROBES.register(ProbeEntry("fluid", "kinetic energy, divergence, speed, CFL",
+                           lambda case, model, dt: FluidProbe(dt), scope=ALWAYS))
+PROBES.register(ProbeEntry("taylor_green", "error against the Taylor-Green solution", _taylor_green,
+                           scope=ALWAYS))

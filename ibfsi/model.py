@@ -11,55 +11,31 @@ import math
 
 import numpy as np
 
-from . import backend
-from .fluid import initial
 from .fluid.navier_stokes import NavierStokes
 from .grid import Grid
-from .io.case import Case
 
 
 class FSIModel:
-    def __init__(self, case: Case):
-        self.case = case
-        self.grid = Grid(case["grid.cells"], case["grid.length"])
-        self.dtype = backend.real_dtype()
-        self.fluid = NavierStokes(self.grid, case["fluid.density"], case["fluid.viscosity"], self.dtype)
+    """The fluid state on ``grid`` and the optional immersed ``body`` (built by
+    :func:`ibfsi.build.build_model` from a case), started from ``initial_velocity``
+    (projected to div u = 0)."""
+
+    def __init__(self, grid: Grid, *, density: float, viscosity: float, dtype, body=None,
+                 initial_velocity: np.ndarray | None = None, cfl_limit: float = 1.0):
+        self.grid = grid
+        self.dtype = dtype
+        self.cfl_limit = cfl_limit
+        self.fluid = NavierStokes(self.grid, density, viscosity, self.dtype)
         self.state = self.fluid.new_state()
         self.t = 0.0
         self.steps = 0
-        self.body = None
+        self.body = body
         self.ib = None
-        if case.has_body:
+        if body is not None:
             from .coupling.integrator import ExplicitMidpointIB
-            from .bodies.factory import build_body
 
-            self.body = build_body(case, self.grid)
             self.ib = ExplicitMidpointIB(self.fluid, self.body, self.grid)
-        self._set_initial_velocity()
-
-    # ------------------------------------------------------------------ set-up
-    def _set_initial_velocity(self):
-        c, g = self.case, self.grid
-        kind = c["fluid.initial"]
-        U = c["fluid.amplitude"]
-        if kind == "rest":
-            u = np.zeros(g.vector_shape)
-            if c["fluid.background_velocity"]:
-                u += np.asarray(c["fluid.background_velocity"]).reshape((g.dim,) + (1,) * g.dim)
-        elif kind == "taylor_green":
-            u = initial.taylor_green(g, 0.0, 0.0, U, c["fluid.wavenumber"], c["fluid.background_velocity"])
-        elif kind == "shear_layer":
-            u = initial.shear_layer(g, U)
-        elif kind == "file":
-            from .io.case import CaseError
-
-            path = c.base_dir / c["fluid.initial_file"]
-            try:
-                u = initial.load(g, path)
-            except (OSError, ValueError) as e:
-                raise CaseError([f"{c.source}: [fluid] initial_file: {e}"]) from None
-        else:
-            u = initial.random_field(g, U, c["fluid.seed"])
+        u = np.zeros(grid.vector_shape) if initial_velocity is None else initial_velocity
         self.fluid.set_velocity(self.state, u, project=True)
 
     # ------------------------------------------------------------------ stepping
@@ -77,8 +53,8 @@ class FSIModel:
         if not math.isfinite(umax):
             return "non-finite velocity (NaN/Inf) in the fluid"
         cfl = umax * dt / min(self.grid.h)
-        if cfl > self.case["time.cfl_limit"]:
-            return f"CFL number {cfl:.3g} exceeds time.cfl_limit = {self.case['time.cfl_limit']:g}"
+        if cfl > self.cfl_limit:
+            return f"CFL number {cfl:.3g} exceeds time.cfl_limit = {self.cfl_limit:g}"
         if self.body is not None:
             reason = self.body.health()
             if reason:

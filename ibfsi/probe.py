@@ -15,11 +15,21 @@ A probe is paired by :class:`ibfsi.simulation.Simulation` with schedules
   an output time of a probe that needs it, and on the last step).
 * ``summary(model, rows) -> dict``: metrics for summary.json.
 * ``get_state()`` / ``set_state(state)``: JSON-able state saved in checkpoints.
+
+Probes are registered in ``PROBES`` (:class:`ProbeEntry`: builder, owned
+``[diagnostics]`` keys, scope); :func:`ibfsi.build.make_probes` picks a case's set.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from .keys import Key
+from .registry import Registry
+
 PRESSURE = "pressure"
+ALWAYS, WITH_BODY, OF_SHAPE = "always", "body", "shape"
 
 
 class Probe:
@@ -41,3 +51,23 @@ class Probe:
 
     def set_state(self, state: dict) -> None:
         pass
+
+
+# ----------------------------------------------------------------------------- the registry
+
+
+@dataclass(frozen=True)
+class ProbeEntry:
+    """One probe: ``build(case, model, dt) -> Probe | None`` (None: it does not apply to this
+    case), the ``[diagnostics]`` keys it owns, and when it is considered: ``always``, for every
+    run ``with a body``, or only when the body shape lists it (``shape``)."""
+
+    name: str
+    doc: str
+    build: Callable[[Any, Any, float], "Probe | None"]
+    keys: dict[str, Key] = field(default_factory=dict)
+    scope: str = OF_SHAPE
+
+
+PROBES: Registry[ProbeEntry] = Registry("diagnostics", "probe")
+PROBE_EVERY = Key("int", 1, "steps between margin-excursion / wave-arrival probes", min=1)

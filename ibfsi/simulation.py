@@ -62,34 +62,33 @@ class Simulation:
         for w in check_case_mesh(case):  # a bad user mesh: CaseError before Taichi or the run dir
             print(w, file=sys.stderr)
         self._check_run_dir(overwrite)
-        self.backend = backend.init(case["backend.arch"], case["backend.precision"],
-                                    case["backend.threads"], case["backend.fft"])
-        n = max(1, math.ceil(case["time.t_end"] / case["time.dt"] - 1e-9))
+        be, t = case.backend, case.time
+        self.backend = backend.init(be.arch, be.precision, be.threads, be.fft)
+        n = max(1, math.ceil(t.t_end / t.dt - 1e-9))
         self.n_steps = n
-        self.dt = case["time.t_end"] / n
-        from .build import make_probes
-        from .model import FSIModel
+        self.dt = t.t_end / n
+        from .build import build_model, make_probes
         from .bodies.bell_metrics import pacemaker_direction
         from .io.quicklook import N_SNAPSHOTS
 
-        self.model = FSIModel(case)
+        self.model = build_model(case)
         self.probes = make_probes(case, self.model, self.dt)
         self.rows: list[dict] = []
-        self.e_p = pacemaker_direction(case["activation.pacemaker_angle"], self.model.grid.dim)
-        dt, out = self.dt, case.data["output"]
+        self.e_p = pacemaker_direction(case.activation.pacemaker_angle, self.model.grid.dim)
+        dt, out = self.dt, case.output
         self.schedules = {
-            "diagnostics": sched.interval(out["diagnostics_every"], dt, sched.IterationInterval(max(1, n // 200))),
-            "mesh": sched.interval(out["mesh_every"], dt),
-            "checkpoint": sched.interval(out["checkpoint_every"], dt),
-            "checkpoint_wall": sched.Never() if not out["checkpoint_wall_every"]
-            else sched.WallTimeInterval(out["checkpoint_wall_every"]),
+            "diagnostics": sched.interval(out.diagnostics_every, dt, sched.IterationInterval(max(1, n // 200))),
+            "mesh": sched.interval(out.mesh_every, dt),
+            "checkpoint": sched.interval(out.checkpoint_every, dt),
+            "checkpoint_wall": sched.Never() if not out.checkpoint_wall_every
+            else sched.WallTimeInterval(out.checkpoint_wall_every),
             "snapshots": sched.AtSteps(int(round(k * n / (N_SNAPSHOTS - 1))) for k in range(N_SNAPSHOTS)),
         }
-        self.schedules["rerun"] = sched.interval(out["rerun_every"] or out["mesh_every"] or out["diagnostics_every"],
+        self.schedules["rerun"] = sched.interval(out.rerun_every or out.mesh_every or out.diagnostics_every,
                                                  dt, self.schedules["diagnostics"])
         self.sampling = [(p, sched.IterationInterval(p.sample_every)) for p in self.probes if p.sample_every]
         self.need_pressure = any(PRESSURE in p.needs for p in self.probes)
-        self.progress = case["output.progress"] if progress is None else progress
+        self.progress = out.progress if progress is None else progress
         self.wall_before = 0.0
         self.started = output.now_iso()
         self.case_file = case.source
@@ -173,7 +172,7 @@ class Simulation:
         output.write_json(self.out / "manifest.json", self._manifest("running"))
         if self.schedules["mesh"] and self.model.body is not None:
             self.mesh_series = output.MeshSeries(self.out / "mesh")
-        if self.case["output.rerun"]:
+        if self.case.output.rerun:
             from .io.rerun_log import RerunRecorder
 
             rrd = self.out / "recording.rrd"
@@ -192,7 +191,7 @@ class Simulation:
                 from tqdm import tqdm
 
                 bar = tqdm(total=self.n_steps, initial=self.model.steps, unit="step",
-                           desc=self.case["case.name"], mininterval=1.0, file=sys.stderr,
+                           desc=self.case.case.name, mininterval=1.0, file=sys.stderr,
                            dynamic_ncols=True)
             while self.model.steps < self.n_steps:
                 k = self.model.steps + 1
@@ -262,7 +261,7 @@ class Simulation:
 
     def _finish(self, status, reason) -> dict:
         m = self.model
-        summary = {"status": status, "reason": reason, "case": self.case["case.name"],
+        summary = {"status": status, "reason": reason, "case": self.case.case.name,
                    "steps": m.steps, "t_end": m.t, "dt": self.dt,
                    "wall_seconds": self.wall_before + (time.perf_counter() - self._t0),
                    "cells": list(m.grid.cells)}

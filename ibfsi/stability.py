@@ -5,8 +5,8 @@
 * Explicit IB/FE coupling: the structure's elastic waves travel at
   ``c = sqrt((mu_s + lambda)/rho)`` (neutrally buoyant solid) and must not cross
   more than a fraction of a grid cell per step: ``dt <= C_IB h / c``.
-  C_IB = 0.5 is a conservative choice (cf. the ``dt < C h / c`` estimate in
-  NUMERICS.md).  Measured: the 2D bell (bell_turn_2d at 128^2, mu = 100 Pa) runs
+  C_IB = 0.5 is a conservative choice (the explicit-coupling limit dt < C h / c
+  of Griffith & Luo 2017, with C of order one).  Measured: the 2D bell (bell_turn_2d at 128^2, mu = 100 Pa) runs
   at 4x this estimate and diverges (CFL blow-up) at 8x; the pressurised ring
   (viscosity 0.1 Pa s) still runs at 8x.
 """
@@ -23,17 +23,20 @@ C_IB = 0.5
 
 def estimate(case: Case) -> tuple[float, str]:
     """(largest stable dt, what limits it)."""
-    h = min(L / n for L, n in zip(case["grid.length"], case["grid.cells"]))
+    from .catalog import INITIAL_FIELDS
+    from .solid.moduli import lame_lambda
+
+    g, f = case.grid, case.fluid
+    h = min(L / n for L, n in zip(g.length, g.cells))
     limits = []
-    U = case["fluid.amplitude"] if case["fluid.initial"] != "rest" else 0.0
-    if case["fluid.background_velocity"]:
-        U += math.sqrt(sum(v * v for v in case["fluid.background_velocity"]))
+    U = f.amplitude if INITIAL_FIELDS[f.initial].moving else 0.0
+    if f.background_velocity:
+        U += math.sqrt(sum(v * v for v in f.background_velocity))
     if U > 0:
         limits.append((C_ADVECTION * h / U, f"advection (U = {U:.3g} m/s, h = {h:.3g} m)"))
     if case.has_body:
-        mu = case["material.shear_modulus"]
-        lam = case.get("material.bulk_modulus", 2.0 * mu)
-        c = math.sqrt((mu + lam) / case["fluid.density"])
+        m = case.material
+        c = math.sqrt((m.shear_modulus + lame_lambda(m.shear_modulus, m.bulk_modulus)) / f.density)
         limits.append((C_IB * h / c, f"elastic waves (c = sqrt((mu+lambda)/rho) = {c:.3g} m/s, h = {h:.3g} m)"))
     if not limits:
         return math.inf, "nothing"
@@ -42,7 +45,8 @@ def estimate(case: Case) -> tuple[float, str]:
 
 def check_time_step(case: Case) -> None:
     dt_max, why = estimate(case)
-    if case["time.dt"] > dt_max and not case["time.allow_unstable_dt"]:
-        raise CaseError([f"{case.source}: [time] dt: {case['time.dt']:.4g} s exceeds the stability "
+    t = case.time
+    if t.dt > dt_max and not t.allow_unstable_dt:
+        raise CaseError([f"{case.source}: [time] dt: {t.dt:.4g} s exceeds the stability "
                          f"estimate {dt_max:.4g} s set by {why}; lower it or set "
                          "time.allow_unstable_dt = true"])

@@ -49,8 +49,8 @@ import math
 import numpy as np
 
 from ..activation import wrap_angle
-from ..coupling.delta import get_kernel
-from ..probe import Probe
+from ..keys import Key
+from ..probe import PROBE_EVERY, PROBES, Probe, ProbeEntry
 from . import bell_metrics as bm
 
 SIDES = ("inside", "outside")
@@ -99,23 +99,24 @@ class BellProbe(MarginExtremes):
 
     name = "bell"
 
-    def __init__(self, case, model, dt):
+    def __init__(self, model, *, radius: float, pacemaker_angle: float, probe_every: int,
+                 circulation_radius: float, circulation_exclusion: float, kernel_support: float,
+                 circulation_delay: float):
         b = model.body
         geo = b.geometry
         mn = geo.margin_nodes
         self.grid = model.grid
-        self.r = case["body.radius"]
+        self.r = radius
         w = b.mesh.node_volumes / b.mesh.node_volumes.sum()
         self.frame = bm.BellFrame(b.x.astype(np.float64), w, geo.apex, mn["index"], mn["angle"],
-                                  case["activation.pacemaker_angle"], self.r)
-        self._init_extremes(case["diagnostics.probe_every"])
-        self.circ_radius = case["diagnostics.circulation_radius"] * self.r
-        support = get_kernel(case["body.kernel"]).support
-        self.exclusion = case["diagnostics.circulation_exclusion"] * 0.5 * support * max(self.grid.h)
+                                  pacemaker_angle, self.r)
+        self._init_extremes(probe_every)
+        self.circ_radius = circulation_radius * self.r
+        self.exclusion = circulation_exclusion * 0.5 * kernel_support * max(self.grid.h)
         act = b.activation
         self.period = act.period if (act is not None and act.repeats) else None
         self.cycles = act.cycles if act is not None else 1
-        self.t_c = (act.far_side_time() if act is not None else 0.0) + case["diagnostics.circulation_delay"]
+        self.t_c = (act.far_side_time() if act is not None else 0.0) + circulation_delay
         if not math.isfinite(self.t_c):
             self.t_c = None
         self.c0 = self.frame.C0.copy()
@@ -185,19 +186,19 @@ class RingProbe(MarginExtremes):
 
     name = "ring"
 
-    def __init__(self, case, model, dt):
+    def __init__(self, model, *, radius: float, pacemaker_angle: float, probe_every: int):
         b = model.body
         mn = b.geometry.margin_nodes
-        self.r = case["body.radius"]
+        self.r = radius
         self.w = b.mesh.node_volumes / b.mesh.node_volumes.sum()
-        theta_p = case["activation.pacemaker_angle"]
+        theta_p = pacemaker_angle
         idx, ang = np.asarray(mn["index"], dtype=int), np.asarray(mn["angle"], dtype=float)
         self.nodes = {"inside": int(idx[np.argmin(np.abs(wrap_angle(ang - theta_p)))]),
                       "outside": int(idx[np.argmin(np.abs(wrap_angle(ang - theta_p - math.pi)))])}
         x = b.x.astype(np.float64)
         c = bm.centroid(x, self.w)
         self.rho0 = {k: float(np.linalg.norm(x[n] - c)) for k, n in self.nodes.items()}
-        self._init_extremes(case["diagnostics.probe_every"])
+        self._init_extremes(probe_every)
 
     def excursions(self, x) -> dict:
         c = bm.centroid(x, self.w)
@@ -217,12 +218,13 @@ class WaveSpeedProbe(Probe):
     name = "wave_speed"
     N_NODES = 65
 
-    def __init__(self, case, model, dt):
+    def __init__(self, model, *, radius: float, pacemaker_angle: float, probe_every: int,
+                 arrival_threshold: float, sector_fraction: float, shear_modulus: float, density: float):
         b = model.body
         mn = b.geometry.margin_nodes
         idx = np.asarray(mn["index"], dtype=int)
         ang = np.asarray(mn["angle"], dtype=float)
-        self.theta_p = case["activation.pacemaker_angle"]
+        self.theta_p = pacemaker_angle
         rel = np.abs(wrap_angle(ang - self.theta_p))
         # one side of the symmetric problem, N_NODES nodes from the sector centre to the opposite point
         want = np.linspace(0, math.pi, self.N_NODES)
@@ -230,11 +232,11 @@ class WaveSpeedProbe(Probe):
         self.nodes = idx[pick]
         self.rel = rel[pick]
         self.X0 = b.x[self.nodes].astype(np.float64).copy()
-        self.r = case["body.radius"]
-        self.sample_every = case["diagnostics.probe_every"]
-        self.thr = case["diagnostics.arrival_threshold"]
-        self.sector_half = case["activation.sector_fraction"] * math.pi
-        self.mu, self.rho = case["material.shear_modulus"], case["fluid.density"]
+        self.r = radius
+        self.sample_every = probe_every
+        self.thr = arrival_threshold
+        self.sector_half = sector_fraction * math.pi
+        self.mu, self.rho = shear_modulus, density
         self.t, self.disp = [], []
 
     def sample(self, model):
@@ -312,13 +314,47 @@ class WaveSpeedProbe(Probe):
             self.disp = [np.asarray(d) for d in s["disp"]]
 
 
-def bell_probes(case, model, dt):
-    probes = []
-    shape = case["body.shape"]
-    if shape in ("bell", "bell_section"):
-        probes.append(BellProbe(case, model, dt))
-    if shape == "ring" and case["activation.pattern"] in ("uniform", "bidirectional"):
-        probes.append(RingProbe(case, model, dt))
-    if case["activation.pattern"] == "sector" and shape in ("bell", "ring"):
-        probes.append(WaveSpeedProbe(case, model, dt))
-    return probes
+def _bell(case, model, dt):
+    from ..coupling.delta import get_kernel
+
+    d = case.diagnostics
+    return BellProbe(model, radius=case.body.radius, pacemaker_angle=case.activation.pacemaker_angle,
+                     probe_every=d.probe_every, circulation_radius=d.circulation_radius,
+                     circulation_exclusion=d.circulation_exclusion,
+                     kernel_support=get_kernel(case.body.kernel).support,
+                     circulation_delay=d.circulation_delay)
+
+
+def _ring(case, model, dt):
+    if case.activation.pattern not in ("uniform", "bidirectional"):
+        return None
+    return RingProbe(model, radius=case.body.radius, pacemaker_angle=case.activation.pacemaker_angle,
+                     probe_every=case.diagnostics.probe_every)
+
+
+def _wave_speed(case, model, dt):
+    if case.activation.pattern != "sector":
+        return None
+    return WaveSpeedProbe(model, radius=case.body.radius, pacemaker_angle=case.activation.pacemaker_angle,
+                          probe_every=case.diagnostics.probe_every,
+                          arrival_threshold=case.diagnostics.arrival_threshold,
+                          sector_fraction=case.activation.sector_fraction,
+                          shear_modulus=case.material.shear_modulus, density=case.fluid.density)
+
+
+CIRCULATION_KEYS = {
+    "circulation_delay": Key("float", 0.5, "circulation measured this long after the wave reaches the far side",
+                             unit="s", min=0),
+    "circulation_radius": Key("float", 0.5, "stopping-vortex circulation: disc radius about the margin, "
+                              "fraction of body.radius", gt=0, max=2),
+    "circulation_exclusion": Key("float", 2.0, "stopping-vortex circulation: points closer to the solid than "
+                                 "this many kernel radii are left out (the wall's own shear layer)", min=0),
+}
+PROBES.register(ProbeEntry("bell", "turn angles, margin excursions, swimming, stopping-vortex circulations",
+                           _bell, keys={**CIRCULATION_KEYS, "probe_every": PROBE_EVERY}))
+PROBES.register(ProbeEntry("ring", "margin excursions of the top-view ring", _ring,
+                           keys={"probe_every": PROBE_EVERY}))
+PROBES.register(ProbeEntry("wave_speed", "arrival of the deformation round the margin (sector pattern)",
+                           _wave_speed, keys={"arrival_threshold": Key(
+                               "float", 0.05, "wave arrival: fraction of the peak margin displacement of the run",
+                               gt=0, max=1), "probe_every": PROBE_EVERY}))

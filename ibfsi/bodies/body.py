@@ -48,7 +48,7 @@ class ImmersedBody:
 
     def elastic_forces(self, x: np.ndarray, t: float) -> np.ndarray:
         """Nodal forces F(x, t) = -dE/dx (passive neo-Hookean + active fibres), in self.force."""
-        self.min_J = self.forces.forces(x, self.tension_at(t), self.force)
+        self.min_J = self.forces.nodal_forces(x, self.tension_at(t), self.force)
         return self.force
 
     def spread(self, F, x, f):

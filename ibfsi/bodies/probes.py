@@ -21,8 +21,7 @@ import math
 
 import numpy as np
 
-from ..probe import PRESSURE, Probe
-from .bell_probes import bell_probes
+from ..probe import PRESSURE, PROBES, WITH_BODY, Probe, ProbeEntry
 
 
 class SolidProbe(Probe):
@@ -72,9 +71,8 @@ class PressureJumpProbe(Probe):
     name = "pressure_jump"
     needs = frozenset({PRESSURE})
 
-    def __init__(self, model):
-        c = model.case
-        self.Ri, self.Ro = c["body.inner_radius"], c["body.outer_radius"]
+    def __init__(self, model, inner_radius: float, outer_radius: float):
+        self.Ri, self.Ro = inner_radius, outer_radius
         act = model.body.activation
         self.T = act.t_max if act is not None else 0.0
         g = model.grid
@@ -121,13 +119,15 @@ class AspectProbe(Probe):
         return out
 
 
-def body_probes(case, model, dt) -> list[Probe]:
-    probes: list[Probe] = [SolidProbe(model)]
-    shape = case["body.shape"]
-    if shape == "annulus" and case["activation.pattern"] != "none":
-        probes.append(PressureJumpProbe(model))
-    if case["body.initial_stretch"] is not None:
-        probes.append(AspectProbe())
-    if shape in ("bell", "bell_section", "ring"):
-        probes.extend(bell_probes(case, model, dt))
-    return probes
+def _pressure_jump(case, model, dt):
+    if case.activation.pattern == "none":
+        return None
+    return PressureJumpProbe(model, case.body.inner_radius, case.body.outer_radius)
+
+
+PROBES.register(ProbeEntry("solid", "solid volume, enclosed area/volume, min J",
+                           lambda case, model, dt: SolidProbe(model), scope=WITH_BODY))
+PROBES.register(ProbeEntry("pressure_jump", "pressure jump across a tensioned ring (Laplace)", _pressure_jump))
+PROBES.register(ProbeEntry("aspect", "aspect ratio and oscillation period of a released stretch",
+                           lambda case, model, dt: AspectProbe() if case.body.initial_stretch else None,
+                           scope=WITH_BODY))

@@ -1,4 +1,6 @@
-"""Explicit-midpoint IB/FE time integrator (IBAMR's default for IBFE; Griffith & Luo 2017).
+"""Explicit-midpoint IB/FE time integrator (IBAMR's default for IBFE; Griffith & Luo 2017,
+"Hybrid finite difference/finite element immersed boundary method", Int. J. Numer. Meth.
+Biomed. Engng. 33:e2888; Peskin 2002, Acta Numerica 11:479, for J and S).
 
     X^{n+1/2} = X^n + dt/2 J(X^n) u^n
     F^{n+1/2} = F(X^{n+1/2}, t^{n+1/2})                 (elastic + active nodal forces)
@@ -22,9 +24,9 @@ class ExplicitMidpointIB:
         self.fluid = fluid
         self.body = body
         self.grid = grid
-        dt = body.dtype
-        self.f = np.zeros(grid.vector_shape, dtype=dt)
-        self.u_old = np.zeros(grid.vector_shape, dtype=dt)
+        dtype = body.dtype
+        self.f = np.zeros(grid.vector_shape, dtype=dtype)
+        self.u_mid = np.zeros(grid.vector_shape, dtype=dtype)  # (u^n + u^{n+1}) / 2
         self.x_half = np.zeros_like(body.x)
         self.U = np.zeros_like(body.x)
 
@@ -36,10 +38,10 @@ class ExplicitMidpointIB:
         F = b.elastic_forces(self.x_half, t + 0.5 * dt)
         self.f.fill(0.0)
         b.spread(F, self.x_half, self.f)
-        self.u_old[...] = state.u
+        self.u_mid[...] = state.u  # u^n
         self.fluid.step(state, dt, self.f, want_pressure)
-        self.u_old += state.u
-        self.u_old *= 0.5
-        b.interpolate(self.u_old, self.x_half, self.U)
+        self.u_mid += state.u
+        self.u_mid *= 0.5  # (u^n + u^{n+1}) / 2
+        b.interpolate(self.u_mid, self.x_half, self.U)
         b.velocity[...] = self.U
         b.x += dt * self.U

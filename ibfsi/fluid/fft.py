@@ -10,9 +10,8 @@ Two libraries, the same transforms (checked against each other in tests/unit/tes
 * ``ducc0`` (M. Reinecke's ducc0.fft, the successor of the pocketfft that scipy.fft
   ships): writes into caller-owned arrays (``out=``) and may overwrite the input of the
   inverse, so the fluid step allocates nothing per step and avoids scipy's internal copy
-  of the c2r input.  Measured at 128^3 (3 components, 2 threads): forward + inverse
-  39 ms against scipy's 67 ms (benchmarks/run.py prints both floors).  It is GPL-2+;
-  it is the optional extra ``ibfsi[fft]``.
+  of the c2r input; it is the faster of the two on the CPU (``benchmarks/run.py`` prints
+  both FFT floors).  It is GPL-2+; it is the optional extra ``ibfsi[fft]``.
 * ``scipy`` (scipy.fft, BSD): always available; it returns new arrays, so the fluid step
   rebinds its velocity to the result instead of copying.
 

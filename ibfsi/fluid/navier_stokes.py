@@ -2,16 +2,17 @@
 
     rho (du/dt + u.grad u) = -grad p + mu lap u + f,   div u = 0.
 
-Scheme (second order in space and time; cf. Griffith 2009; Brown, Cortez &
-Minion 2001 for the projection; Kim & Moin 1985 for CN/AB2):
+Scheme (second order in space and time; cf. Griffith 2009, J. Comput. Phys. 228:7565;
+Brown, Cortez & Minion 2001, J. Comput. Phys. 168:464, for the projection; Kim & Moin 1985,
+J. Comput. Phys. 59:308, for CN/AB2):
 
     rho (u^{n+1} - u^n)/dt + G p = mu/2 L (u^{n+1} + u^n)
                                    - rho (3/2 N^n - 1/2 N^{n-1}) + f^{n+1/2},
     D u^{n+1} = 0,
 
 Crank-Nicolson viscosity, Adams-Bashforth-2 convection ``N = div(u u)`` with
-QUICK fluxes (``convection.py``), and
-the exact discrete projection solved in Fourier space (``fourier.py``), so
+QUICK fluxes (Leonard 1979; ``convection.py``, evaluated on a ghost-padded copy of u by
+``padded.py``), and the exact discrete projection solved in Fourier space (``fourier.py``), so
 ``|D u^{n+1}|`` is round-off.  One forward and one inverse real FFT per
 velocity component per step.  ``f`` is a force density (N/m^3), e.g. the
 spread immersed-boundary force evaluated at ``t^{n+1/2}``.
@@ -19,9 +20,14 @@ spread immersed-boundary force evaluated at ``t^{n+1/2}``.
 Start-up (no N^{n-1} yet): an explicit-midpoint step, ``N^{n+1/2} = N(u^{n+1/2})``
 with ``u^{n+1/2}`` from a half step with ``N(u^n)``; forward Euler would
 amplify every advected mode by ``1 + (k u dt)^2/2`` in that first step.
+
+The explicit convective term of every (sub)step is ``c_new N^new - c_old N^{n-1}``; the
+weights ``(c_new, c_old)`` are the named constants below.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,6 +36,24 @@ from ..grid import Grid
 from . import operators as ops
 from .fourier import FourierSolver
 from .padded import padded_stencil
+
+
+class ConvectionWeights(NamedTuple):
+    """Weights of the explicit convective term ``c_new N^new - c_old N^{n-1}``."""
+
+    c_new: float
+    c_old: float
+
+
+# Forward Euler, ``N^n`` alone (first order): the start-up half step to u^{n+1/2}.
+FORWARD_EULER = ConvectionWeights(1.0, 0.0)
+# Explicit midpoint (Runge's second-order method), ``N(u^{n+1/2})`` alone: the start-up full
+# step, with u^{n+1/2} from the FORWARD_EULER half step (Hairer, Norsett & Wanner, "Solving
+# ODEs I", sec. II.1).
+EXPLICIT_MIDPOINT = ConvectionWeights(1.0, 0.0)
+# Adams-Bashforth 2, ``3/2 N^n - 1/2 N^{n-1}`` (second order; with Crank-Nicolson viscosity
+# as in Kim & Moin 1985): every step after the first.
+ADAMS_BASHFORTH2 = ConvectionWeights(1.5, 0.5)
 
 
 class FluidState:
@@ -67,7 +91,7 @@ class NavierStokes:
         self._s = np.zeros(grid.vector_shape, dtype=self.dtype)
         self._sh = np.zeros((grid.dim,) + self.fourier.hat_shape, dtype=self.fourier.cdtype)  # FFT output
         self._u_half = None  # start-up step only
-        self._stencil = padded_stencil(grid.cells)  # ghost-padded copy of u + the AB2 rhs kernel
+        self._stencil = padded_stencil(grid.cells)  # ghost-padded copy of u + the rhs kernels
         self._zero_f = None  # allocated on the first force-free step only
         self._div = np.zeros(grid.cells, dtype=self.dtype)
         self.timings = {"convection": 0.0, "fourier": 0.0}
@@ -87,7 +111,6 @@ class NavierStokes:
              want_pressure: bool = False):
         import time
 
-        g = self.grid
         t0 = time.perf_counter()
         if f is None:
             if self._zero_f is None:
@@ -97,15 +120,17 @@ class NavierStokes:
         ps = self._stencil
         ps.fill(state.u)
         if not state.has_n_old:  # midpoint start-up; stores N(u^n) for the next AB2 step
-            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, 2 * self.rho / dt, self.mu, 1.0, 0.0)
+            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, 2 * self.rho / dt, self.mu,
+                   *FORWARD_EULER)
             sh, _ = fs.stokes_solve(fs.forward(self._s, self._sh), 2 * self.rho / dt, self.mu)
             if self._u_half is None:
                 self._u_half = np.zeros_like(self._s)
             u_half = fs.inverse(sh, self._u_half, overwrite_input=True)
-            ops.explicit_rhs(state.u, u_half, state.n_old, f, self._s, g.cells, g.dim,
-                             self.inv_h, self.rho, self.rho / dt, self.mu, 1.0, 0.0, False)
+            ps.rhs_advected(u_half, state.n_old, f, self._s, self.inv_h, self.rho, self.rho / dt,
+                            self.mu, *EXPLICIT_MIDPOINT)
         else:
-            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, self.rho / dt, self.mu, 1.5, 0.5)
+            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, self.rho / dt, self.mu,
+                   *ADAMS_BASHFORTH2)
         state.has_n_old = True
         t1 = time.perf_counter()
         sh = fs.forward(self._s, self._sh)

@@ -1,24 +1,24 @@
-"""The AB2 right-hand side on a ghost-padded copy of the velocity (the fluid step's hot loop).
+"""The fluid step's explicit right-hand side on ghost-padded copies of the velocity (its hot loop).
 
 Each step the face velocities ``u`` (a NumPy array, shared with the FFT library) are copied
 into a Taichi field with ``G = 2`` periodic ghost layers per side,
 
     U[a, I + G] = u[a, I mod N]    for  -G <= I_b < N_b + G,
 
-and the right-hand side of the CN/AB2 step (navier_stokes.py),
+and the right-hand side of the CN/AB2 step (navier_stokes.py; Kim & Moin 1985),
 
-    s_a = (rho/dt) u_a + mu/2 L u_a - rho (3/2 N_a(u) - 1/2 N_a^{n-1}) + f_a,   N^{n-1} <- N(u),
+    s_a = (rho/dt) u_a + mu/2 L u_a - rho (c_new N_a(u) - c_old N_a^{n-1}) + f_a,   N^{n-1} <- N(u),
 
-is evaluated from ``U`` by the same function as the wrap-indexed kernel
-(``convection.momentum_terms_at``, with ``wrap = False``).  Why: with ghosts the stencil
-needs no periodic index wrap, and a field's shape is a compile-time constant, so its
-addresses fold to constant offsets; cells are swept in rows along the last (contiguous)
-axis.  Measured at 128^3 f64 on 2 cores (stencil column of benchmarks/run.py, the copy
-included): 96.9 ms with the wrap-indexed kernel on the NumPy arrays, 51.3 ms with this.
-The results agree with ``operators.explicit_rhs`` to round-off
-(tests/unit/test_padded_stencil.py).
+is evaluated from ``U`` by ``convection.momentum_terms_at`` (QUICK convection, Leonard 1979,
+and the (2d+1)-point Laplacian), the one implementation of that stencil.  The start-up step
+also needs ``N`` of a second velocity (the midpoint ``u^{n+1/2}``): ``rhs_advected`` copies it
+into a second ghost field ``V`` (allocated on first use) and takes ``N`` from ``V``, ``L u``
+from ``U``.  Why ghosts: the stencil needs no periodic index wrap, and a field's shape is a
+compile-time constant, so its addresses fold to constant offsets; cells are swept in rows
+along the last (contiguous) axis (faster than a wrap-indexed kernel on the NumPy arrays;
+the stencil column of benchmarks/run.py).
 
-One field per grid shape and precision, cached here and dropped when Taichi is reset.
+One stencil object per grid shape and precision, cached here and dropped when Taichi is reset.
 """
 
 import math
@@ -47,20 +47,50 @@ def _chunks(cells) -> int:
 
 
 class PaddedStencil:
-    """Ghost-padded field ``U`` for one grid shape, with its two kernels (``fill``, ``rhs``)."""
+    """Ghost-padded field ``U`` for one grid shape, with its kernels.
+
+    * ``fill(u)``: ``U <- `` ghost copy of ``u`` (d, N...).
+    * ``rhs(n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old)``:
+      ``s = rho_over_dt u + mu/2 L u - rho (c_new N(u) - c_old n_old) + f`` with ``u`` the
+      field last filled, then ``n_old <- N(u)``.
+    * ``rhs_advected(uc, n_old, f, s, ...)``: the same with ``N(uc)`` in place of ``N(u)``
+      (``L u`` still from ``U``), ``n_old`` left unchanged (the start-up step).
+    """
 
     def __init__(self, cells: tuple):
         self.cells = cells = tuple(int(n) for n in cells)
-        d = self.dim = len(cells)
-        self.U = ti.field(float, shape=(d,) + tuple(n + 2 * G for n in cells))
-        U = self.U
+        self.dim = len(cells)
+        self._padded_shape = (self.dim,) + tuple(n + 2 * G for n in cells)
+        self.U = ti.field(float, shape=self._padded_shape)
+        self._fill = self._fill_kernel()
+        self._rhs = self._rhs_kernel(self.U, store=True)
+        self._V = None  # ghost copy of the advecting velocity (start-up step only)
+        self._rhs_advected = None
+
+    def fill(self, u):
+        """U <- ghost copy of u (d, N...)."""
+        self._fill(u, self.U)
+
+    def rhs(self, n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old):
+        """s = rho_over_dt u + mu/2 L u - rho (c_new N(u) - c_old n_old) + f; n_old <- N(u)."""
+        self._rhs(n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old)
+
+    def rhs_advected(self, uc, n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old):
+        """s = rho_over_dt u + mu/2 L u - rho (c_new N(uc) - c_old n_old) + f (``u`` the
+        field last filled; ``n_old`` is only read)."""
+        if self._V is None:
+            self._V = ti.field(float, shape=self._padded_shape)
+            self._rhs_advected = self._rhs_kernel(self._V, store=False)
+        self._fill(uc, self._V)
+        self._rhs_advected(n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old)
+
+    def _fill_kernel(self):
+        cells, d = self.cells, self.dim
         head = cells[:-1]
         m = cells[-1]
-        nch = _chunks(cells)
-        clen = m // nch
 
         @ti.kernel
-        def fill_rows(u: ti.types.ndarray()):
+        def fill_rows(u: ti.types.ndarray(), U: ti.template()):
             """U[a, I + G] = u[a, I mod N], in rows along the last axis."""
             for P in ti.grouped(ti.ndrange(d, *[(-G, n + G) for n in head])):
                 dst = ti.Vector([P[0]] + [P[q + 1] + G for q in ti.static(range(d - 1))] + [0], ti.i32)
@@ -78,6 +108,18 @@ class PaddedStencil:
                     src[d] = k
                     U[dst] = u[src]
 
+        return fill_rows
+
+    def _rhs_kernel(self, Uc, store: bool):
+        """The right-hand-side kernel with N from ``Uc`` (``U`` itself: the fused stencil,
+        one call per face) and L u from ``U``; ``store``: n_old <- N."""
+        cells, d, U = self.cells, self.dim, self.U
+        head = cells[:-1]
+        m = cells[-1]
+        nch = _chunks(cells)
+        clen = m // nch
+        fused = Uc is U
+
         @ti.kernel
         def rhs(n_old: ti.types.ndarray(), f: ti.types.ndarray(), s: ti.types.ndarray(),
                 inv_h: ti.template(), rho: float, rho_over_dt: float, mu: float,
@@ -88,13 +130,19 @@ class PaddedStencil:
                 for k in range(R[d - 1] * clen, (R[d - 1] + 1) * clen):
                     I = ti.Vector([R[q] for q in ti.static(range(d - 1))] + [k], ti.i32)
                     for a in ti.static(range(d)):
-                        N, lap = momentum_terms_at(U, a, I + G, I, ih, ih2, d, False)
+                        N = 0.0
+                        lap = 0.0
+                        if ti.static(fused):
+                            N, lap = momentum_terms_at(U, a, I + G, ih, ih2, d)
+                        else:  # (the compiler drops the unused half of each call)
+                            N, _ = momentum_terms_at(Uc, a, I + G, ih, ih2, d)
+                            _, lap = momentum_terms_at(U, a, I + G, ih, ih2, d)
                         s[a, I] = (rho_over_dt * U[a, I + G] + 0.5 * mu * lap
                                    - rho * (c_new * N - c_old * n_old[a, I]) + f[a, I])
-                        n_old[a, I] = N
+                        if ti.static(store):
+                            n_old[a, I] = N
 
-        self.fill = fill_rows
-        self.rhs = rhs
+        return rhs
 
 
 def padded_stencil(cells) -> PaddedStencil:

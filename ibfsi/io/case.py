@@ -1,17 +1,22 @@
-"""Case files: TOML -> a validated, fully resolved ``Case``.
+"""Case files: TOML -> a validated, fully resolved ``Case`` with typed sections.
 
 Validation happens before anything is allocated.  Every problem is reported as
 ``<file>: [section] key: message``; all problems of a document are collected
 into one ``CaseError``.  Unknown sections and keys are rejected with a
-"did you mean" suggestion.
+"did you mean" suggestion.  A validated case is read through typed, frozen
+section objects (``case.fluid.density``, ``case.body.radius``; lists become
+tuples); :mod:`ibfsi.build` turns it into the model's objects, whose constructors
+take explicit arguments.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import difflib
 import math
 import sys
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +27,7 @@ else:  # pragma: no cover
 
 import tomli_w
 
-from .schema import REQUIRED, SCHEMA, SHAPES_2D, SHAPES_3D, Key
+from .schema import REQUIRED, SCHEMA, Key, shapes_of_dim
 
 
 class CaseError(ValueError):
@@ -33,13 +38,40 @@ class CaseError(ValueError):
         super().__init__("\n".join(self.messages))
 
 
+_PYTYPES = {"float": float, "int": int, "bool": bool, "str": str,
+            "floats": tuple[float, ...], "ints": tuple[int, ...]}
+
+
+@lru_cache(maxsize=None)
+def _section_class(section: str, names: tuple[str, ...], kinds: tuple[str, ...]) -> type:
+    fields = [(n, _PYTYPES[k] | None) for n, k in zip(names, kinds)]
+    return dataclasses.make_dataclass(f"{section.title()}Section", fields, frozen=True)
+
+
 class Case:
-    """A resolved case: ``case["fluid.density"]`` or ``case.data["fluid"]["density"]``."""
+    """A resolved case.  Read it through its typed sections, ``case.fluid.density``
+    (:meth:`section`); ``case.data`` is the plain dictionary (written back as case.toml);
+    ``case["fluid.density"]`` is the same value by dotted name (for sweeps and tools that
+    handle key names as data)."""
 
     def __init__(self, data: dict, source: str = "case.toml", base_dir: Path | None = None):
         self.data = data
         self.source = source
         self.base_dir = Path(base_dir) if base_dir else Path.cwd()
+
+    def section(self, name: str):
+        """The frozen, typed object of one section (built from the current data)."""
+        keys = SCHEMA[name]
+        values = self.data[name]
+        cls = _section_class(name, tuple(keys), tuple(k.kind for k in keys.values()))
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in keys})
+
+    def __getattr__(self, name: str):
+        if name.startswith("_") or name in ("data", "source", "base_dir"):
+            raise AttributeError(name)
+        if name in self.__dict__.get("data", {}):
+            return self.section(name)
+        raise AttributeError(f"Case has no section {name!r}")
 
     def __getitem__(self, dotted: str) -> Any:
         sec, key = dotted.split(".", 1)
@@ -249,47 +281,37 @@ def _cross_checks(data: dict, err) -> None:
         if a["pattern"] != "none":
             err("activation", "pattern", f"{a['pattern']!r} needs a body; [body] shape is 'none'")
         return
-    if d == 2 and shape in SHAPES_3D:
-        err("body", "shape", f"{shape!r} is a 3D body but the grid is 2D; 2D shapes: {', '.join(SHAPES_2D)}")
+    from ..catalog import ACTIVATION_PATTERNS, BODY_SHAPES
+
+    entry = BODY_SHAPES[shape]
+    if entry.dim is not None and entry.dim != d:
+        err("body", "shape", f"{shape!r} is a {entry.dim}D body but the grid is {d}D; "
+            f"{d}D shapes: {', '.join(shapes_of_dim(d))}")
         return
-    if d == 3 and shape in SHAPES_2D:
-        err("body", "shape", f"{shape!r} is a 2D body but the grid is 3D; 3D shapes: {', '.join(SHAPES_3D)}")
-        return
-    needs = {
-        "disk": ("radius",), "ball": ("radius",), "ring": ("radius", "thickness"),
-        "annulus": ("inner_radius", "outer_radius"), "spherical_shell": ("inner_radius", "outer_radius"),
-        "ellipse": ("semi_axes",), "ellipsoid": ("semi_axes",),
-        "bell": ("radius",), "bell_section": ("radius",), "mesh": ("mesh_file",),
-    }[shape]
-    for key in needs:
-        if b[key] is None:
-            err("body", key, f"is required for shape = {shape!r}")
-    if b["inner_radius"] is not None and b["outer_radius"] is not None \
-            and b["inner_radius"] >= b["outer_radius"]:
-        err("body", "inner_radius", f"must be smaller than outer_radius ({b['outer_radius']:g} m)")
+    missing = [key for key in entry.required if b[key] is None]
+    for key in missing:
+        err("body", key, f"is required for shape = {shape!r}")
+    owned = BODY_SHAPES.owned_keys()
+    for key in owned:   # a key that belongs to other shapes only
+        if b[key] is not None and key not in entry.keys:
+            err("body", key, f"applies to shape {' / '.join(BODY_SHAPES.owners(key))} only, not {shape!r}")
+    if entry.check is not None:
+        entry.check(_section_view("body", b), lambda key, msg: err("body", key, msg))
     if m["shear_modulus"] is None:
         err("material", "shear_modulus", "is required when the case has a body")
-    if shape in ("disk", "ellipse", "ball", "ellipsoid") and a["pattern"] != "none":
-        err("activation", "pattern", f"{a['pattern']!r} needs fibres; shape {shape!r} has none "
-            "(use annulus, ring, spherical_shell, bell or bell_section)")
     if a["pattern"] != "none":
+        if not entry.fibres:
+            fibred = [e.name for e in BODY_SHAPES if e.fibres]
+            err("activation", "pattern", f"{a['pattern']!r} needs fibres; shape {shape!r} has none "
+                f"(use {', '.join(fibred)})")
         if (a["tension"] is None) == (a["tension_ratio"] is None):
             err("activation", "tension", "give exactly one of tension (Pa) and tension_ratio (T/mu)")
-        if a["pattern"] == "sector" and shape == "bell_section":
-            err("activation", "pattern", "'sector' needs an azimuth; in 2D use shape = 'ring'")
-    if shape in ("bell", "bell_section") and b["radius"] is not None:
-        r = b["radius"]
-        for key, frac in (("height", 0.6), ("apex_thickness", 0.25), ("margin_thickness", 0.1)):
-            if b[key] is not None and b[key] > 2 * r:
-                err("body", key, f"{b[key]:g} m is implausibly large for a bell of radius {r:g} m")
-        ht = b["height"] if b["height"] is not None else 0.6 * r
-        at = b["apex_thickness"] if b["apex_thickness"] is not None else 0.25 * r
-        if at >= ht:
-            err("body", "apex_thickness", f"must be smaller than the bell height ({ht:g} m)")
-    if b["muscle_fraction"] is not None and shape not in ("bell", "bell_section"):
-        err("body", "muscle_fraction", f"applies to bell shapes only, not {shape!r}")
+        if ACTIVATION_PATTERNS[a["pattern"]].needs_azimuth and not entry.azimuthal:
+            ok = [e.name for e in BODY_SHAPES if e.azimuthal and e.fibres and e.dim == d]
+            err("activation", "pattern", f"{a['pattern']!r} needs an azimuth, which shape {shape!r} "
+                f"has not; in {d}D use shape = {' or '.join(repr(n) for n in ok)}")
     # the body must fit in the box
-    ext = None if bad_length else _body_extent(b)
+    ext = None if bad_length or missing else _body_extent(b)
     if ext is not None:
         center = b["center"] or [L / 2 for L in g["length"]]
         for ax in range(d):
@@ -300,19 +322,22 @@ def _cross_checks(data: dict, err) -> None:
                 break
 
 
+def _section_view(section: str, values: dict):
+    """A read-only attribute view of one section's (already type-checked) values."""
+    keys = SCHEMA[section]
+    cls = _section_class(section, tuple(keys), tuple(k.kind for k in keys.values()))
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+
+
 def _body_extent(b: dict) -> list[float] | None:
     """Half-extent of the (stretched) body along each axis, an upper bound; None if unknown."""
-    shape = b["shape"]
-    r = None
-    if shape in ("disk", "ball", "bell", "bell_section"):
-        r = b["radius"]
-    elif shape == "ring":
-        r = None if b["radius"] is None or b["thickness"] is None else b["radius"] + b["thickness"] / 2
-    elif shape in ("annulus", "spherical_shell"):
-        r = b["outer_radius"]
-    elif shape in ("ellipse", "ellipsoid") and b["semi_axes"]:
-        ext = list(b["semi_axes"])
-        return [e * s for e, s in zip(ext, b["initial_stretch"] or [1.0] * len(ext))]
+    from ..catalog import BODY_SHAPES
+
+    entry = BODY_SHAPES[b["shape"]]
+    view = _section_view("body", b)
+    if entry.axis_extents is not None:
+        return entry.axis_extents(view)
+    r = entry.extent(view) if entry.extent is not None else None
     if r is None:
         return None
     ext = [r * 1.1] * (len(b["center"]) if b["center"] else 3)

@@ -117,13 +117,13 @@ def check_mesh_file(path, dim: int, length, h: float):
 
 def check_case_mesh(case) -> list[str]:
     """Raise CaseError for a bad user mesh of ``case`` (no-op for other shapes); return warnings."""
-    if case["body.shape"] != "mesh":
+    if case.body.shape != "mesh":
         return []
     from .case import CaseError
 
-    g_cells, g_len = case["grid.cells"], case["grid.length"]
+    g_cells, g_len = case.grid.cells, case.grid.length
     h = min(L / n for L, n in zip(g_len, g_cells))
-    errors, warnings = check_mesh_file(case.base_dir / case["body.mesh_file"], len(g_cells), g_len, h)
+    errors, warnings = check_mesh_file(case.base_dir / case.body.mesh_file, len(g_cells), g_len, h)
     prefix = f"{case.source}: [body] mesh_file:"
     if errors:
         raise CaseError([f"{prefix} {e}" for e in errors])

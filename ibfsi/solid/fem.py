@@ -96,7 +96,7 @@ class ElasticForces:
             raise ValueError(f"ElasticForces: tension must have shape ({self.mesh.n_elements},), got {t.shape}")
         return t
 
-    def forces(self, x, tension, out) -> float:
+    def nodal_forces(self, x, tension, out) -> float:
         """Write the nodal forces at positions ``x`` (n_nodes, d) into ``out`` and return min J.
 
         ``tension``: (n_el,) active fibre tension T in Pa, or None for a passive solid.
@@ -113,7 +113,7 @@ class ElasticForces:
             raise ValueError(f"ElasticForces: out must be a C-contiguous {self.dtype.__name__} array {shape}")
         _assemble_elastic_forces(x, self.cells, self.Dm_inv, self.volumes, self.fibres,
                                  self._tension(tension), self.material.shear_modulus,
-                                 self.material.lam, self.J_floor, out, self.J, self.dim)
+                                 self.material.lame_lambda, self.J_floor, out, self.J, self.dim)
         return float(self.J.min())
 
     def energy(self, x, tension=None) -> float:

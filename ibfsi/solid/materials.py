@@ -1,7 +1,7 @@
 """Hyperelastic and active material laws, as first Piola-Kirchhoff stresses ``P = dW/dF``.
 
 NumPy methods are vectorised over leading axes (``F`` of shape ``(..., d, d)``); the
-``@ti.func`` versions below are what the force kernels call.  Plane strain in 2D
+``@ti.func`` stresses below are what the force kernel calls (energies are NumPy only).  Plane strain in 2D
 (the same formulas with ``d = 2``).
 
 Compressible neo-Hookean (Bonet & Wood, "Nonlinear continuum mechanics for finite element
@@ -35,25 +35,21 @@ J_FLOOR = 1e-8
 class NeoHookean:
     """Compressible neo-Hookean solid.
 
-    ``shear_modulus`` is ``mu``; ``bulk_modulus`` is the coefficient ``lambda`` of the
-    volumetric term ``lambda/2 (ln J)^2`` (named as in IBAMR's IBFE examples).  In the
-    small-strain limit the Lame constants are ``(lambda, mu)``, so the true bulk modulus
-    is ``lambda + 2 mu / d``.
+    ``shear_modulus`` is ``mu``; ``lame_lambda`` is the coefficient ``lambda`` of the
+    volumetric term ``lambda/2 (ln J)^2``.  In the small-strain limit the Lame constants
+    are ``(lambda, mu)``, so the true bulk modulus is ``lambda + 2 mu / d``.  (The case
+    key ``material.bulk_modulus`` sets ``lame_lambda``; that key is named as in IBAMR's
+    IBFE examples.)
     """
 
     shear_modulus: float
-    bulk_modulus: float
+    lame_lambda: float
 
     def __post_init__(self):
         if not self.shear_modulus > 0:
             raise ValueError(f"NeoHookean.shear_modulus must be > 0, got {self.shear_modulus}")
-        if not self.bulk_modulus >= 0:
-            raise ValueError(f"NeoHookean.bulk_modulus must be >= 0, got {self.bulk_modulus}")
-
-    @property
-    def lam(self) -> float:
-        """Coefficient lambda of the volumetric term (= ``bulk_modulus``)."""
-        return self.bulk_modulus
+        if not self.lame_lambda >= 0:
+            raise ValueError(f"NeoHookean.lame_lambda must be >= 0, got {self.lame_lambda}")
 
     def energy_density(self, F) -> np.ndarray:
         """``W(F)`` per unit reference volume; NaN where ``det F <= 0``."""
@@ -62,7 +58,7 @@ class NeoHookean:
         with np.errstate(invalid="ignore", divide="ignore"):
             lnJ = np.log(np.linalg.det(F))
         I1 = np.einsum("...ij,...ij->...", F, F)
-        mu, lam = self.shear_modulus, self.lam
+        mu, lam = self.shear_modulus, self.lame_lambda
         return 0.5 * mu * (I1 - d) - mu * lnJ + 0.5 * lam * lnJ**2
 
     def pk1(self, F) -> np.ndarray:
@@ -71,7 +67,7 @@ class NeoHookean:
         FinvT = np.swapaxes(np.linalg.inv(F), -1, -2)
         with np.errstate(invalid="ignore", divide="ignore"):
             lnJ = np.log(np.linalg.det(F))
-        return self.shear_modulus * (F - FinvT) + (self.lam * lnJ)[..., None, None] * FinvT
+        return self.shear_modulus * (F - FinvT) + (self.lame_lambda * lnJ)[..., None, None] * FinvT
 
 
 @dataclass(frozen=True)
@@ -119,20 +115,6 @@ def neo_hookean_pk1(F, mu, lam, J_floor):
 
 
 @ti.func
-def neo_hookean_energy(F, mu, lam, J_floor):
-    """``W = mu/2 (tr F^T F - d) - mu ln J + lambda/2 (ln J)^2`` with ``J -> max(J, J_floor)``."""
-    lnJ = ti.log(ti.max(F.determinant(), J_floor))
-    return 0.5 * mu * ((F * F).sum() - ti.static(F.n)) - mu * lnJ + 0.5 * lam * lnJ * lnJ
-
-
-@ti.func
 def active_fibre_pk1(F, f0, tension):
     """``P_a = T (F f0) (x) f0``."""
     return tension * (F @ f0).outer_product(f0)
-
-
-@ti.func
-def active_fibre_energy(F, f0, tension):
-    """``W_a = T/2 (|F f0|^2 - |f0|^2)``."""
-    Ff = F @ f0
-    return 0.5 * tension * (Ff.dot(Ff) - f0.dot(f0))

@@ -146,8 +146,8 @@ def analyse(values: list[float | None], h: list[float], tolerance: float = 0.2) 
 
 def study_table(out: Path, metrics: list[str], tolerance: float = 0.2) -> tuple[str, dict]:
     """Markdown table and a JSON-able record of a finished (or partial) study directory."""
+    from .rundir import point_dir
     from .spec import load_sweep
-    from .sweep import point_dir
 
     sweep = load_sweep(out / "converge.toml")
     rows, per_metric, hs = [], {m: [] for m in metrics}, []
@@ -188,8 +188,10 @@ def study_table(out: Path, metrics: list[str], tolerance: float = 0.2) -> tuple[
 
 
 def main(args) -> int:
+    from .point_cases import validate_points
+    from .slurm import emit_slurm
     from .spec import SweepError, load_sweep
-    from .sweep import dry_run_lines, emit_slurm, run_sweep, validate_points
+    from .sweep import dry_run_lines, run_sweep
 
     out = Path(args.out or Path("runs") / f"converge-{Path(args.case).stem}")
     metrics = [m for s in args.metric for m in s.split(",") if m]

@@ -23,15 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .paper import PEAK_EXPONENT
+from .report_data import as_float
+from .report_format import code_list, fmt, md_table, pyplot
+
 SHAPE, PATTERN, MU, RHO, RADIUS, TAU = ("body.shape", "activation.pattern", "material.shear_modulus",
                                         "fluid.density", "body.radius", "activation.passage_time")
-
-
-def _num(v):
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
 
 
 def peak_vertex(x, y) -> tuple[float, float, bool]:
@@ -49,72 +46,66 @@ def peak_vertex(x, y) -> tuple[float, float, bool]:
     return float(math.exp(v)), float(c - b * b / (4 * a)), True
 
 
-def _value(r, key):
+def _case(r, key):
     return r["_sweep"].case_value(r, key)
 
 
 def ring_rows(rows):
-    return [r for r in rows if _value(r, SHAPE) == "ring" and _num(r.get("contraction_pct")) is not None
-            and _value(r, PATTERN) in ("bidirectional", "uniform")]
+    return [r for r in rows if _case(r, SHAPE) == "ring" and as_float(r.get("contraction_pct")) is not None
+            and _case(r, PATTERN) in ("bidirectional", "uniform")]
 
 
 def ring_wave_speeds(rows) -> dict:
     """mu -> recorded ring wave speed c_r from sector-pattern ring points."""
     out = {}
     for r in rows:
-        if _value(r, SHAPE) == "ring" and _num(r.get("wave_speed_recorded")) is not None:
-            mu = _num(_value(r, MU))
+        if _case(r, SHAPE) == "ring" and as_float(r.get("wave_speed_recorded")) is not None:
+            mu = as_float(_case(r, MU))
             if mu is not None:
-                out[mu] = _num(r["wave_speed_recorded"])
+                out[mu] = as_float(r["wave_speed_recorded"])
     return out
 
 
-def section(rows, out: Path, figs: dict, plt, table, fmt) -> list[str]:
-    rr = ring_rows(rows)
-    if not rr:
-        return []
-    c_r = ring_wave_speeds(rows)
-    lines = ["## Ring resonance: outside excursion versus activation wave speed (Fig. 3 analogue)", ""]
+def _by_modulus(rr) -> dict[float, dict]:
+    """mu -> {"pts": [(c_a, row)] of the bidirectional points, "uniform": row, "c_t"}."""
     by_mu: dict[float, dict] = {}
     for r in rr:
-        mu, rho = _num(_value(r, MU)), _num(_value(r, RHO))
+        mu, rho = as_float(_case(r, MU)), as_float(_case(r, RHO))
         if mu is None or rho is None:
             continue
         d = by_mu.setdefault(mu, {"pts": [], "uniform": None, "c_t": math.sqrt(mu / rho)})
-        if _value(r, PATTERN) == "uniform":
+        if _case(r, PATTERN) == "uniform":
             d["uniform"] = r
             continue
-        rad, tau = _num(_value(r, RADIUS)), _num(_value(r, TAU))
+        rad, tau = as_float(_case(r, RADIUS)), as_float(_case(r, TAU))
         if rad and tau:
             d["pts"].append((rad * math.pi / tau, r))
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    body, peaks = [], []
-    for i, mu in enumerate(sorted(by_mu)):
-        d = by_mu[mu]
-        pts = sorted(d["pts"], key=lambda p: p[0])
-        if len(pts) < 3:
-            continue
-        col = colors[i % len(colors)]
-        ca = [p[0] for p in pts]
-        con = [_num(p[1]["contraction_pct"]) for p in pts]
-        hyp = [_num(p[1].get("hyperextension_pct")) or 0.0 for p in pts]
-        cin = [_num(p[1].get("contraction_inside_pct")) or 0.0 for p in pts]
-        axes[0].plot(ca, con, "o-", color=col, label=f"μ = {mu:g} Pa, outside")
-        axes[0].plot(ca, cin, ".:", color=col, alpha=0.6, label=f"μ = {mu:g} Pa, inside")
-        axes[1].plot(ca, hyp, "s-", color=col, label=f"μ = {mu:g} Pa")
-        for ax in axes:
-            ax.axvline(d["c_t"], color=col, ls=":", lw=1)
-            if mu in c_r and c_r[mu]:
-                ax.axvline(c_r[mu], color=col, ls="--", lw=1)
-        x_pk, y_pk, interior = peak_vertex(ca, con)
-        uni = _num(d["uniform"]["contraction_pct"]) if d["uniform"] is not None else None
-        body.append([f"{mu:g}", len(pts), fmt(d["c_t"], ".4g"), fmt(x_pk, ".4g") + ("" if interior else " (range end)"),
-                     fmt(y_pk, ".3g"), fmt(x_pk / d["c_t"], ".3g"),
-                     fmt(x_pk / c_r[mu] if c_r.get(mu) else None, ".3g"),
-                     fmt(uni, ".3g"), fmt(y_pk / uni if uni else None, ".3g"), fmt(max(hyp), ".3g")])
-        if interior:
-            peaks.append((mu, x_pk))
+    return by_mu
+
+
+def _modulus(axes, col, mu: float, d: dict, pts: list, c_r: dict) -> tuple[list, bool, float]:
+    """Plot one modulus's excursions; (its table row, whether its peak is interior, peak c_a)."""
+    ca = [p[0] for p in pts]
+    con = [as_float(p[1]["contraction_pct"]) for p in pts]
+    hyp = [as_float(p[1].get("hyperextension_pct")) or 0.0 for p in pts]
+    cin = [as_float(p[1].get("contraction_inside_pct")) or 0.0 for p in pts]
+    axes[0].plot(ca, con, "o-", color=col, label=f"μ = {mu:g} Pa, outside")
+    axes[0].plot(ca, cin, ".:", color=col, alpha=0.6, label=f"μ = {mu:g} Pa, inside")
+    axes[1].plot(ca, hyp, "s-", color=col, label=f"μ = {mu:g} Pa")
+    for ax in axes:
+        ax.axvline(d["c_t"], color=col, ls=":", lw=1)
+        if mu in c_r and c_r[mu]:
+            ax.axvline(c_r[mu], color=col, ls="--", lw=1)
+    x_pk, y_pk, interior = peak_vertex(ca, con)
+    uni = as_float(d["uniform"]["contraction_pct"]) if d["uniform"] is not None else None
+    row = [f"{mu:g}", len(pts), fmt(d["c_t"], ".4g"), fmt(x_pk, ".4g") + ("" if interior else " (range end)"),
+           fmt(y_pk, ".3g"), fmt(x_pk / d["c_t"], ".3g"),
+           fmt(x_pk / c_r[mu] if c_r.get(mu) else None, ".3g"),
+           fmt(uni, ".3g"), fmt(y_pk / uni if uni else None, ".3g"), fmt(max(hyp), ".3g")]
+    return row, interior, x_pk
+
+
+def _finish(fig, axes, path: Path, plt) -> None:
     for ax, lab in zip(axes, ("outside contraction (% of r)", "outside hyperextension (% of r)")):
         ax.set_xscale("log")
         ax.set_xlabel("activation wave speed $c_a = r\\pi/\\tau$ (m/s)")
@@ -123,20 +114,43 @@ def section(rows, out: Path, figs: dict, plt, table, fmt) -> list[str]:
         ax.legend(fontsize=7)
     axes[0].set_title("dotted: $c_t=\\sqrt{\\mu/\\rho}$; dashed: recorded ring $c_r$", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / "fig3_ring_resonance.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def section(rows, out: Path, figs: dict) -> list[str]:
+    """The ring-resonance section; no lines when no completed point is a ring resonance point."""
+    rr = ring_rows(rows)
+    if not rr:
+        return []
+    c_r = ring_wave_speeds(rows)
+    lines = ["## Ring resonance: outside excursion versus activation wave speed (Fig. 3 analogue)", ""]
+    by_mu = _by_modulus(rr)
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    body, peaks = [], []
+    for i, mu in enumerate(sorted(by_mu)):
+        pts = sorted(by_mu[mu]["pts"], key=lambda p: p[0])
+        if len(pts) < 3:
+            continue
+        row, interior, x_pk = _modulus(axes, colors[i % len(colors)], mu, by_mu[mu], pts, c_r)
+        body.append(row)
+        if interior:
+            peaks.append((mu, x_pk))
+    _finish(fig, axes, out / "fig3_ring_resonance.png", plt)
     dirs = sorted({str(r["_sweep"].path) for r in rr})
     figs["fig3_ring_resonance.png"] = dirs
     lines += ["![ring resonance](fig3_ring_resonance.png)", "",
               "*fig3_ring_resonance.png — the outside (far-side, opposite the pacemaker) margin's largest "
               "inward and outward radial excursion after one bidirectional pulse, versus c_a; dotted lines "
-              "the inside margin. Data from " + ", ".join(f"`{d}`" for d in dirs) + ".*", ""]
-    lines += table(["μ (Pa)", "points", "c_t (m/s)", "c_a,peak (m/s)", "peak contraction (%)",
-                    "c_a,peak / c_t", "c_a,peak / c_r", "uniform contraction (%)", "peak / uniform",
-                    "max hyperextension (%)"], body)
+              "the inside margin. Data from " + code_list(dirs) + ".*", ""]
+    lines += md_table(["μ (Pa)", "points", "c_t (m/s)", "c_a,peak (m/s)", "peak contraction (%)",
+                       "c_a,peak / c_t", "c_a,peak / c_r", "uniform contraction (%)", "peak / uniform",
+                       "max hyperextension (%)"], body)
     if len(peaks) >= 2:
         b = float(np.polyfit(np.log([p[0] for p in peaks]), np.log([p[1] for p in peaks]), 1)[0])
         lines += [f"Fitted exponent: c_a,peak ∝ μ^{b:.3f} over μ = {', '.join(f'{p[0]:g}' for p in peaks)} Pa "
-                  "(0.5 if the peak follows the material wave speed). The peak is the vertex of a parabola "
-                  "in ln c_a through the three samples around the largest one.", ""]
+                  f"({PEAK_EXPONENT:g} if the peak follows the material wave speed). The peak is the vertex "
+                  "of a parabola in ln c_a through the three samples around the largest one.", ""]
     return lines

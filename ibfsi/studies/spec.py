@@ -1,6 +1,33 @@
-"""Sweep files: parsing, value ranges, the Cartesian product of points, validation.
+"""The sweep-file format: parsing and checking, value ranges, the points it describes.
 
-The format is described in ``ibfsi.studies.sweep`` (which runs them)."""
+A sweep file (TOML)::
+
+    name = "turning_2d"                      # optional (default: the file's stem)
+    base = "../bell_turn_2d.toml"            # path relative to the sweep file
+    stable_dt = true                         # optional: lower each point's time.dt to the
+                                             # stability estimate where it is above it
+    [parameters]                             # varied; the product is taken, in file order
+    "material.shear_modulus" = [25.0, 100.0, 400.0]                           # a list of values
+    "activation.passage_time" = { log10_from = 0.0, log10_to = -2.0, log10_step = -0.2 }
+    "diagnostics.circulation_delay" = { from = 0.25, to = 0.5, step = 0.25 }  # a linear range
+    timing = [ { "time.dt" = 4e-4, "time.t_end" = 2.0 },                     # a group: keys
+               { "time.dt" = 2e-4, "time.t_end" = 1.0 } ]                    # varied together
+    [fixed]                                  # optional: overrides applied to every point
+    "output.diagnostics_every" = 0.01
+    [cluster]                                # optional: a dask_jobqueue cluster (--backend dask)
+    kind = "slurm"                           # "slurm" or "pbs"
+    cores = 8
+    memory = "16GB"
+    walltime = "04:00:00"
+    jobs = 4
+    [slurm]                                  # optional: options of the --emit slurm script
+    partition = "compute"
+    time = "04:00:00"
+    cpus_per_task = 4
+
+Keys may also be written as TOML sub-tables (``[parameters.material] shear_modulus = [...]``).
+Ranges include their end point within rounding (``10**-2`` above is the 11th value).
+"""
 
 from __future__ import annotations
 
@@ -18,7 +45,6 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from ..io.case import Case, CaseError, load_case
 from ..io.schema import SCHEMA
 
 TOP_LEVEL_KEYS = ("name", "description", "base", "parameters", "fixed", "stable_dt", "cluster", "slurm")
@@ -30,10 +56,6 @@ CLUSTER_KEYS = ("kind", "cores", "memory", "walltime", "jobs", "processes", "que
 SLURM_KEYS = ("partition", "account", "time", "mem", "cpus_per_task", "max_parallel",
               "setup", "extra", "job_name")
 CLUSTER_KINDS = ("slurm", "pbs")
-RESULT_HEAD = ("index", "dir", "status", "error")
-DONE = "completed"
-VOLATILE_SECTIONS = ("backend", "case")  # not compared when deciding a point is the same run
-RUN_RESOURCE = "ibfsi_run"  # dask worker resource: one sweep point per jobqueue worker
 
 
 class SweepError(ValueError):
@@ -49,7 +71,7 @@ def _suggest(word: str, options) -> str:
     return f" (did you mean '{m[0]}'?)" if m else ""
 
 
-def _num(v) -> bool:
+def _is_finite_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
@@ -108,7 +130,7 @@ def expand_values(key: str, spec: Any, where: str = "[parameters]") -> list:
         for k in want:
             if k not in spec:
                 errs.append(f"{label}: the range is missing '{k}'")
-            elif not _num(spec[k]):
+            elif not _is_finite_number(spec[k]):
                 errs.append(f"{label}: '{k}' must be a finite number, got {spec[k]!r}")
         if errs:
             raise SweepError(errs)
@@ -210,18 +232,19 @@ def _check_key(key: str, where: str, errs: list) -> bool:
     return True
 
 
-def parse_sweep(doc: dict, path: Path) -> Sweep:
-    """Check a parsed sweep document; return the Sweep or raise SweepError with every problem."""
-    src = str(path)
-    errs: list[str] = []
-    for k in doc:
-        if k not in TOP_LEVEL_KEYS:
-            errs.append(f"{src}: unknown top-level key '{k}'{_suggest(k, TOP_LEVEL_KEYS)}; "
-                        f"a sweep file has: {', '.join(TOP_LEVEL_KEYS)}")
+def _positive_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 1
+
+
+def _parse_name(doc: dict, path: Path, src: str, errs: list) -> str:
     name = doc.get("name", path.stem)
     if not isinstance(name, str) or not name or "/" in name:
         errs.append(f"{src}: name: expected a non-empty string without '/', got {name!r}")
         name = path.stem
+    return name
+
+
+def _parse_base(doc: dict, path: Path, src: str, errs: list) -> Path | None:
     base = doc.get("base")
     base_path = None
     if base is None:
@@ -233,73 +256,91 @@ def parse_sweep(doc: dict, path: Path) -> Sweep:
         base_path = (path.parent / base).resolve()
         if not base_path.is_file():
             errs.append(f"{src}: base: {base!r} -> {base_path} does not exist")
+    return base_path
 
+
+def _parse_group(key: str, spec: list, src: str, varied: dict, errs: list) -> list[dict]:
+    """The entries of a group parameter, each a table of checked case keys."""
+    where = f'{src}: [parameters] "{key}"'
+    entries = []
+    for e in spec:
+        flat = _flatten(e, where, lambda v: False, errs)
+        entries.append({k: v for k, v in flat.items() if _check_key(k, where, errs)})
+    if any(set(e) != set(entries[0]) for e in entries):
+        errs.append(f"{where}: every entry of a group must set the same keys")
+    for k in entries[0]:
+        if k in varied:
+            errs.append(f'{src}: "{k}" is varied by both "{varied[k]}" and "{key}"')
+        varied[k] = key
+    return entries
+
+
+def _parse_parameters(doc: dict, src: str, errs: list) -> tuple[dict[str, list], list[str], dict[str, str]]:
+    """([parameters] key -> its values, the group parameters, dotted key -> what varies it)."""
     params_raw = doc.get("parameters", {})
     parameters: dict[str, list] = {}
     groups: list[str] = []
     varied: dict[str, str] = {}  # dotted key -> the parameter (or group) that varies it
     if not isinstance(params_raw, dict):
         errs.append(f"{src}: [parameters] must be a table of dotted case keys")
-    else:
-        is_range = lambda v: bool(set(v) & (set(LOG_KEYS) | set(LIN_KEYS)))  # noqa: E731
-        for key, spec in _flatten(params_raw, "[parameters]", is_range, errs).items():
-            if "." not in key and isinstance(spec, list) and spec and all(isinstance(e, dict) for e in spec):
-                # a group: several case keys that take their values together, point by point
-                where = f'{src}: [parameters] "{key}"'
-                entries = []
-                for e in spec:
-                    flat = _flatten(e, where, lambda v: False, errs)
-                    entries.append({k: v for k, v in flat.items() if _check_key(k, where, errs)})
-                if any(set(e) != set(entries[0]) for e in entries):
-                    errs.append(f"{where}: every entry of a group must set the same keys")
-                for k in entries[0]:
-                    if k in varied:
-                        errs.append(f'{src}: "{k}" is varied by both "{varied[k]}" and "{key}"')
-                    varied[k] = key
-                parameters[key] = entries
-                groups.append(key)
-                continue
-            if not _check_key(key, f"{src}: [parameters]", errs):
-                continue
-            if key in varied:
-                errs.append(f'{src}: "{key}" is varied by both "{varied[key]}" and "{key}"')
-            varied[key] = key
-            try:
-                parameters[key] = expand_values(key, spec, f"{src}: [parameters]")
-            except SweepError as e:
-                errs.extend(e.messages)
+        return parameters, groups, varied
+    is_range = lambda v: bool(set(v) & (set(LOG_KEYS) | set(LIN_KEYS)))  # noqa: E731
+    for key, spec in _flatten(params_raw, "[parameters]", is_range, errs).items():
+        if "." not in key and isinstance(spec, list) and spec and all(isinstance(e, dict) for e in spec):
+            # a group: several case keys that take their values together, point by point
+            parameters[key] = _parse_group(key, spec, src, varied, errs)
+            groups.append(key)
+            continue
+        if not _check_key(key, f"{src}: [parameters]", errs):
+            continue
+        if key in varied:
+            errs.append(f'{src}: "{key}" is varied by both "{varied[key]}" and "{key}"')
+        varied[key] = key
+        try:
+            parameters[key] = expand_values(key, spec, f"{src}: [parameters]")
+        except SweepError as e:
+            errs.extend(e.messages)
+    return parameters, groups, varied
 
+
+def _parse_fixed(doc: dict, src: str, varied: dict, errs: list) -> dict[str, Any]:
     fixed_raw = doc.get("fixed", {})
     fixed: dict[str, Any] = {}
     if not isinstance(fixed_raw, dict):
         errs.append(f"{src}: [fixed] must be a table of dotted case keys")
-    else:
-        for key, v in _flatten(fixed_raw, "[fixed]", lambda v: False, errs).items():
-            if _check_key(key, f"{src}: [fixed]", errs):
-                if key in varied:
-                    errs.append(f'{src}: "{key}" is both in [parameters] and in [fixed]')
-                fixed[key] = v
+        return fixed
+    for key, v in _flatten(fixed_raw, "[fixed]", lambda v: False, errs).items():
+        if _check_key(key, f"{src}: [fixed]", errs):
+            if key in varied:
+                errs.append(f'{src}: "{key}" is both in [parameters] and in [fixed]')
+            fixed[key] = v
+    return fixed
 
+
+def _parse_cluster(doc: dict, src: str, errs: list) -> dict | None:
     cluster = doc.get("cluster")
-    if cluster is not None:
-        if not isinstance(cluster, dict):
-            errs.append(f"{src}: [cluster] must be a table")
-            cluster = None
-        else:
-            for k in cluster:
-                if k not in CLUSTER_KEYS:
-                    errs.append(f"{src}: [cluster] {k}: unknown key{_suggest(k, CLUSTER_KEYS)}; "
-                                f"keys are: {', '.join(CLUSTER_KEYS)}")
-            kind = cluster.get("kind", "slurm")
-            if kind not in CLUSTER_KINDS:
-                errs.append(f"{src}: [cluster] kind: {kind!r} is not one of {', '.join(CLUSTER_KINDS)}")
-            for k in ("cores", "memory"):
-                if k not in cluster:
-                    errs.append(f"{src}: [cluster] {k}: required (dask_jobqueue needs it)")
-            for k in ("cores", "jobs", "processes"):
-                if k in cluster and (not isinstance(cluster[k], int) or isinstance(cluster[k], bool)
-                                     or cluster[k] < 1):
-                    errs.append(f"{src}: [cluster] {k}: expected a positive integer, got {cluster[k]!r}")
+    if cluster is None:
+        return None
+    if not isinstance(cluster, dict):
+        errs.append(f"{src}: [cluster] must be a table")
+        return None
+    for k in cluster:
+        if k not in CLUSTER_KEYS:
+            errs.append(f"{src}: [cluster] {k}: unknown key{_suggest(k, CLUSTER_KEYS)}; "
+                        f"keys are: {', '.join(CLUSTER_KEYS)}")
+    kind = cluster.get("kind", "slurm")
+    if kind not in CLUSTER_KINDS:
+        errs.append(f"{src}: [cluster] kind: {kind!r} is not one of {', '.join(CLUSTER_KINDS)}")
+    for k in ("cores", "memory"):
+        if k not in cluster:
+            errs.append(f"{src}: [cluster] {k}: required (dask_jobqueue needs it)")
+    for k in ("cores", "jobs", "processes"):
+        if k in cluster and not _positive_int(cluster[k]):
+            errs.append(f"{src}: [cluster] {k}: expected a positive integer, got {cluster[k]!r}")
+    return cluster
+
+
+def _parse_slurm(doc: dict, src: str, errs: list) -> dict:
     slurm = doc.get("slurm", {})
     if not isinstance(slurm, dict):
         errs.append(f"{src}: [slurm] must be a table")
@@ -309,11 +350,28 @@ def parse_sweep(doc: dict, path: Path) -> Sweep:
             errs.append(f"{src}: [slurm] {k}: unknown key{_suggest(k, SLURM_KEYS)}; "
                         f"keys are: {', '.join(SLURM_KEYS)}")
     for k in ("cpus_per_task", "max_parallel"):
-        if k in slurm and (not isinstance(slurm[k], int) or isinstance(slurm[k], bool) or slurm[k] < 1):
+        if k in slurm and not _positive_int(slurm[k]):
             errs.append(f"{src}: [slurm] {k}: expected a positive integer, got {slurm[k]!r}")
     for k in ("setup", "extra"):
         if k in slurm and not (isinstance(slurm[k], list) and all(isinstance(s, str) for s in slurm[k])):
             errs.append(f"{src}: [slurm] {k}: expected a list of strings")
+    return dict(slurm)
+
+
+def parse_sweep(doc: dict, path: Path) -> Sweep:
+    """Check a parsed sweep document; return the Sweep or raise SweepError with every problem."""
+    src = str(path)
+    errs: list[str] = []
+    for k in doc:
+        if k not in TOP_LEVEL_KEYS:
+            errs.append(f"{src}: unknown top-level key '{k}'{_suggest(k, TOP_LEVEL_KEYS)}; "
+                        f"a sweep file has: {', '.join(TOP_LEVEL_KEYS)}")
+    name = _parse_name(doc, path, src, errs)
+    base_path = _parse_base(doc, path, src, errs)
+    parameters, groups, varied = _parse_parameters(doc, src, errs)
+    fixed = _parse_fixed(doc, src, varied, errs)
+    cluster = _parse_cluster(doc, src, errs)
+    slurm = _parse_slurm(doc, src, errs)
     desc = doc.get("description", "")
     stable_dt = doc.get("stable_dt", False)
     if not isinstance(stable_dt, bool):
@@ -321,7 +379,7 @@ def parse_sweep(doc: dict, path: Path) -> Sweep:
     if errs:
         raise SweepError(errs)
     return Sweep(path=path.resolve(), name=name, base=base_path, parameters=parameters, fixed=fixed,
-                 cluster=cluster, slurm=dict(slurm), description=str(desc), groups=tuple(groups),
+                 cluster=cluster, slurm=slurm, description=str(desc), groups=tuple(groups),
                  stable_dt=bool(stable_dt))
 
 
@@ -337,49 +395,3 @@ def load_sweep(path) -> Sweep:
     except tomllib.TOMLDecodeError as e:
         raise SweepError([f"{path}: not valid TOML: {e}"]) from None
     return parse_sweep(doc, path)
-
-
-def _absolute_paths(case: Case) -> None:
-    """Paths inside a case are relative to its file; a point's case lives elsewhere."""
-    mf = case.data["body"].get("mesh_file")
-    if mf and not Path(mf).is_absolute():
-        case.data["body"]["mesh_file"] = str((case.base_dir / mf).resolve())
-
-
-def point_case(sweep: Sweep, point: Point) -> Case:
-    """The resolved case of one point (raises CaseError)."""
-    from ..stability import check_time_step, estimate
-
-    case = load_case(sweep.base, overrides=sweep.overrides(point))
-    if sweep.stable_dt:
-        dt_max, _ = estimate(case)
-        if case["time.dt"] > dt_max:
-            case.data["time"]["dt"] = float(f"{dt_max:.4g}") if float(f"{dt_max:.4g}") <= dt_max \
-                else dt_max
-    check_time_step(case)
-    _absolute_paths(case)
-    return case
-
-
-def validate_points(sweep: Sweep) -> list[Case]:
-    """Resolve and check every point's case before anything runs; SweepError lists all problems
-    (a problem shared by several points is reported once, with the points it affects)."""
-    cases, problems = [], {}
-    for p in sweep.points:
-        try:
-            cases.append(point_case(sweep, p))
-        except CaseError as e:
-            for m in e.messages:
-                problems.setdefault(m, []).append(p)
-            cases.append(None)
-    if problems:
-        msgs = []
-        for m, pts in problems.items():
-            if len(pts) == 1:
-                who = f"point {pts[0].name} ({pts[0].label() or 'no parameters'})"
-            else:
-                who = f"{len(pts)} points ({', '.join(p.name for p in pts[:6])}{', ...' if len(pts) > 6 else ''})"
-            msgs.append(f"{sweep.path.name}: {who}: {m}")
-        raise SweepError(msgs)
-    return cases
-

@@ -15,7 +15,7 @@ def _net(geo, T=100.0, deform=0.0, seed=0):
     forces = ElasticForces(mesh, NeoHookean(100.0, 200.0), geo.fibres)
     x = mesh.points + deform * np.random.default_rng(seed).normal(size=mesh.points.shape)
     F = forces.zeros()
-    forces.forces(x, np.where(geo.muscle, T, 0.0), F)
+    forces.nodal_forces(x, np.where(geo.muscle, T, 0.0), F)
     net = F.sum(axis=0)
     c = x.mean(axis=0)
     r = x - c

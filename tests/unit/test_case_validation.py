@@ -148,6 +148,8 @@ BAD = [
     ("huge-float-for-int", "tg2", {"backend.threads": 1e19}, "backend", "threads", ["is out of range"], 1),
     ("huge-int-in-list", "tg2", {"grid.cells": [32, 10 ** 400]}, "grid", "cells",
      ["entry", "is out of range"], 1),
+    ("huge-float-in-int-list", "tg2", {"grid.cells": [32, 1e19]}, "grid", "cells",
+     ["entry 1e+19 is out of range"], 1),
     # NaN / inf
     ("nan-density", "tg2", {"fluid.density": math.nan}, "fluid", "density", ["must be finite, got nan"], 1),
     ("inf-t_end", "tg2", {"time.t_end": math.inf}, "time", "t_end", ["must be finite, got inf"], 1),
@@ -168,7 +170,8 @@ BAD = [
      ["has 2 entries for a 3D grid"], 1),
     ("stretch-2-in-3d", "ball3", {"body.initial_stretch": [1.2, 0.8]}, "body", "initial_stretch",
      ["has 2 entries for a 3D grid"], 1),
-    ("semi-axes-2-in-3d", "ball3", {"body.shape": "ellipsoid", "body.semi_axes": [0.1, 0.2]}, "body",
+    ("semi-axes-2-in-3d", "ball3", {"body.shape": "ellipsoid", "body.radius": DELETE,
+                                    "body.semi_axes": [0.1, 0.2]}, "body",
      "semi_axes", ["has 2 entries for a 3D grid"], 1),
     ("3d-body-in-2d-grid", "ring2", {"body.shape": "ball", "body.radius": 0.2,
                                      "activation.pattern": "none"}, "body", "shape",
@@ -177,6 +180,10 @@ BAD = [
      ["'disk' is a 2D body but the grid is 3D", "3D shapes: ball"], 1),
     ("odd-cells-taylor-green", "tg2", {"grid.cells": [33, 32]}, "grid", "cells",
      ["Taylor-Green initial field needs even cell counts"], 1),
+    ("initial-file-not-file", "tg2", {"fluid.initial_file": "u0.npz"}, "fluid", "initial_file",
+     ["give initial_file exactly when initial = 'file'"], 1),
+    ("initial-file-missing", "tg2", {"fluid.initial": "file"}, "fluid", "initial_file",
+     ["give initial_file exactly when initial = 'file'"], 1),
     # the body in the box
     ("body-outside-box", "ring2", {"body.center": [0.1, 0.5]}, "body", "center",
      ["the body spans", "along axis 0", "outside the box [0, 1] m"], 1),
@@ -223,7 +230,9 @@ BAD = [
     ("muscle-fraction-zero", "bell2", {"body.muscle_fraction": 0.0}, "body", "muscle_fraction",
      ["must be > 0, got 0.0"], 1),
     ("muscle-fraction-not-bell", "ring2", {"body.muscle_fraction": 0.5}, "body", "muscle_fraction",
-     ["applies to bell shapes only, not 'annulus'"], 1),
+     ["applies to shape bell_section / bell only, not 'annulus'"], 1),
+    ("key-of-another-shape", "ring2", {"body.radius": 0.2}, "body", "radius",
+     ["applies to shape disk / ball / ring / bell_section / bell only, not 'annulus'"], 1),
     ("bell-apex-too-thick", "bell2", {"body.height": 0.1, "body.apex_thickness": 0.15}, "body",
      "apex_thickness", ["must be smaller than the bell height (0.1 m)"], 1),
     ("bell-implausible-height", "bell2", {"body.height": 0.5}, "body", "height",
@@ -251,8 +260,90 @@ def test_malformed_case_message(name, base, edits, sec, key, gist, count):
     assert str(exc.value) == "\n".join(msgs)
 
 
-def test_table_is_large_enough():
-    assert len(BAD) >= 25
+def _problem_sites():
+    """Every statement of the validator that reports a problem, found in its source: the
+    ``return value, <message>`` of ``_check_value``, each ``err(..., <message>)`` of
+    ``validate``, ``_cross_checks`` and the per-shape checks registered in ``BODY_SHAPES``
+    (``entry.check``), the unknown-section ``errs.append``, and each ``raise CaseError([...])``
+    with its own message (``check_time_step``, the non-table document).
+    Returns {(file, line): source text}."""
+    import ast
+    import inspect
+    import textwrap
+
+    from ibfsi import stability
+    from ibfsi.catalog import BODY_SHAPES
+    from ibfsi.io import case as case_module
+
+    functions = [case_module._check_value, case_module.validate, case_module._cross_checks,
+                 stability.check_time_step]
+    for entry in BODY_SHAPES:
+        if entry.check is not None and entry.check not in functions:
+            functions.append(entry.check)
+    sites = {}
+    for fn in functions:
+        lines, first = inspect.getsourcelines(fn)
+        file = fn.__code__.co_filename
+        for node in ast.walk(ast.parse(textwrap.dedent("".join(lines)))):
+            text = ast.unparse(node)
+            if isinstance(node, ast.Call):
+                f = node.func
+                if (isinstance(f, ast.Name) and f.id == "err" and node.args
+                        and not isinstance(node.args[-1], ast.Name)) or (
+                        isinstance(f, ast.Attribute) and f.attr == "append"
+                        and isinstance(f.value, ast.Name) and f.value.id == "errs"
+                        and "unknown section" in text):
+                    sites[(file, first + node.lineno - 1)] = text
+            elif isinstance(node, ast.Return) and isinstance(node.value, ast.Tuple) \
+                    and len(node.value.elts) == 2 and not (
+                        isinstance(node.value.elts[1], ast.Constant) and node.value.elts[1].value is None):
+                sites[(file, first + node.lineno - 1)] = text
+            elif isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call) \
+                    and ast.unparse(node.exc.func) == "CaseError" and isinstance(node.exc.args[0], ast.List):
+                sites[(file, first + node.lineno - 1)] = text
+    return sites
+
+
+def _lines_run(fn, *args):
+    """The (file, line) pairs executed while ``fn(*args)`` runs; CaseError is swallowed."""
+    hit = set()
+
+    def local(frame, event, arg):
+        if event == "line":
+            hit.add((frame.f_code.co_filename, frame.f_lineno))
+        return local
+
+    old = sys.gettrace()
+    sys.settrace(lambda frame, event, arg: local)
+    try:
+        fn(*args)
+    except CaseError:
+        pass
+    finally:
+        sys.settrace(old)
+    return hit
+
+
+def test_table_covers_every_check():
+    """Coverage of the table against the validator's source: every statement in
+    ``ibfsi.io.case`` (``_check_value``, ``validate``, ``_cross_checks``), in the per-shape
+    checks of ``BODY_SHAPES`` and in ``ibfsi.stability.check_time_step`` that reports a
+    problem is executed by at least one row of BAD (the rows' messages themselves are
+    checked by test_malformed_case_message).  The one check a table row cannot reach -- a
+    document that is not a table -- is run here directly."""
+    sites = _problem_sites()
+    assert len(sites) >= 30, sites  # the scan found the checks (41 when written)
+    assert len({b[0] for b in BAD}) == len(BAD), "row ids are not unique"
+    hit = set()
+    for name, base, edits, *_ in BAD:
+        hit |= _lines_run(load, edited(BASES[base], edits))
+    with pytest.raises(CaseError) as exc:
+        validate(["not", "a", "table"])
+    assert exc.value.messages == ["case.toml: the case must be a TOML table"]
+    hit |= _lines_run(validate, ["not", "a", "table"])
+    missing = {f"{os.path.basename(file)}:{line}": text for (file, line), text in sites.items()
+               if (file, line) not in hit}
+    assert not missing, f"checks with no row in BAD: {missing}"
 
 
 def test_all_problems_are_reported_at_once():

@@ -20,7 +20,7 @@ from ibfsi.solid import shapes
 from ibfsi.solid.fem import ElasticForces
 from ibfsi.solid.materials import ActiveFibre, NeoHookean
 
-MATERIAL = NeoHookean(shear_modulus=2.0e3, bulk_modulus=5.0e3)
+MATERIAL = NeoHookean(shear_modulus=2.0e3, lame_lambda=5.0e3)
 
 
 def random_F(rng, d, n):
@@ -104,7 +104,7 @@ def test_forces_are_minus_energy_gradient(small_mesh):
     x = deformed(small_mesh, rng)
     T = rng.uniform(0.0, 3.0e3, small_mesh.n_elements)
     f = forces.zeros()
-    min_J = forces.forces(x, T, f)
+    min_J = forces.nodal_forces(x, T, f)
     np.testing.assert_allclose(forces.J, small_mesh.jacobians(x), rtol=1e-12)
     assert min_J == pytest.approx(forces.J.min()) and min_J > 0
 
@@ -132,7 +132,7 @@ def test_homogeneous_deformation_patch_test(d):
     T = 1.5e3
     forces = ElasticForces(mesh, MATERIAL, fibres=np.tile(f0, (mesh.n_elements, 1)))
     f = forces.zeros()
-    forces.forces(mesh.points @ A.T, np.full(mesh.n_elements, T), f)
+    forces.nodal_forces(mesh.points @ A.T, np.full(mesh.n_elements, T), f)
 
     P = MATERIAL.pk1(A) + ActiveFibre().pk1(A, f0, T)
     expected = np.zeros_like(f)
@@ -156,7 +156,7 @@ def test_momentum_conservation(small_mesh):
     forces = ElasticForces(small_mesh, MATERIAL, fibres=random_fibres(small_mesh, rng))
     x = deformed(small_mesh, rng, noise=0.05) + 0.5
     f = forces.zeros()
-    forces.forces(x, rng.uniform(0.0, 3.0e3, small_mesh.n_elements), f)
+    forces.nodal_forces(x, rng.uniform(0.0, 3.0e3, small_mesh.n_elements), f)
     magnitude = np.linalg.norm(f, axis=1)
     assert np.linalg.norm(f.sum(axis=0)) < 1e-12 * magnitude.sum()
     if small_mesh.dim == 2:
@@ -177,14 +177,14 @@ def test_rigid_motion_and_frame_indifference(small_mesh):
     c = rng.standard_normal(d)
     forces = ElasticForces(small_mesh, MATERIAL, fibres=random_fibres(small_mesh, rng))
     f = forces.zeros()
-    forces.forces(small_mesh.points @ Q.T + c, None, f)
+    forces.nodal_forces(small_mesh.points @ Q.T + c, None, f)
     assert np.abs(f).max() < 1e-9 * MATERIAL.shear_modulus * small_mesh.volumes.mean()
 
     x = deformed(small_mesh, rng)
     T = rng.uniform(0.0, 3.0e3, small_mesh.n_elements)
     f_rotated = forces.zeros()
-    forces.forces(x, T, f)
-    forces.forces(x @ Q.T + c, T, f_rotated)
+    forces.nodal_forces(x, T, f)
+    forces.nodal_forces(x @ Q.T + c, T, f_rotated)
     assert rel_err(f_rotated, f @ Q.T) < 1e-12
 
 
@@ -196,7 +196,7 @@ def test_inverted_element_is_reported_without_nan():
     x = mesh.points.copy()
     x[0] = [1.5, 0.0]  # node 0 is the centre of the disk
     f = forces.zeros()
-    min_J = forces.forces(x, None, f)
+    min_J = forces.nodal_forces(x, None, f)
     assert min_J <= 0
     assert min_J == pytest.approx(mesh.jacobians(x).min())
     assert np.all(np.isfinite(f))
@@ -206,9 +206,9 @@ def test_bad_arguments_are_rejected():
     mesh = shapes.disk(1.0, h=0.5)
     forces = ElasticForces(mesh, MATERIAL)
     with pytest.raises(ValueError, match="out"):
-        forces.forces(mesh.points, None, np.zeros((mesh.n_nodes, 2), dtype=np.float32))
+        forces.nodal_forces(mesh.points, None, np.zeros((mesh.n_nodes, 2), dtype=np.float32))
     with pytest.raises(ValueError, match="tension"):
-        forces.forces(mesh.points, np.zeros(3), forces.zeros())
+        forces.nodal_forces(mesh.points, np.zeros(3), forces.zeros())
     with pytest.raises(ValueError, match="fibres"):
         ElasticForces(mesh, MATERIAL, fibres=np.zeros((2, 2)))
     with pytest.raises(ValueError, match="shear_modulus"):
@@ -225,7 +225,7 @@ def test_single_precision_forces():
         T = rng.uniform(0.0, 3.0e3, mesh.n_elements)
         reference = ElasticForces(mesh, MATERIAL, fibres=fibres)
         f64 = reference.zeros()
-        reference.forces(x, T, f64)
+        reference.nodal_forces(x, T, f64)
         cases.append((mesh, fibres, x, T, f64))
     try:
         backend.init("cpu", "f32", 2)
@@ -233,7 +233,7 @@ def test_single_precision_forces():
             forces = ElasticForces(mesh, MATERIAL, fibres=fibres)
             f32 = forces.zeros()
             assert f32.dtype == np.float32 and forces.Dm_inv.dtype == np.float32
-            min_J = forces.forces(x, T, f32)
+            min_J = forces.nodal_forces(x, T, f32)
             assert forces.J.dtype == np.float32
             assert min_J == pytest.approx(mesh.jacobians(x).min(), rel=1e-5)
             assert rel_err(f32.astype(np.float64), f64) < 1e-4

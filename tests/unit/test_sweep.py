@@ -15,6 +15,9 @@ import pytest
 
 from ibfsi import cli
 from ibfsi.io.case import load_case
+from ibfsi.studies import backends, point_cases, runner
+from ibfsi.studies import results as rt
+from ibfsi.studies import spec as sp
 from ibfsi.studies import sweep as sw
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,7 +46,7 @@ def mtimes(out: Path) -> dict:
 
 # ------------------------------------------------------------------ expansion
 def test_log_range_negative_step_inclusive():
-    v = sw.log_range(0.0, -2.0, -0.2)
+    v = sp.log_range(0.0, -2.0, -0.2)
     assert len(v) == 11
     assert v[0] == 1.0 and v[-1] == 0.01 and v[5] == 0.1
     assert all(a > b for a, b in zip(v, v[1:]))
@@ -51,11 +54,11 @@ def test_log_range_negative_step_inclusive():
 
 
 def test_log_range_positive_and_partial_span():
-    assert sw.log_range(0, 2, 1) == [1.0, 10.0, 100.0]
-    v = sw.log_range(0.0, 1.0, 0.3)  # 1, 10^0.3, 10^0.6, 10^0.9: the end is not on the grid
+    assert sp.log_range(0, 2, 1) == [1.0, 10.0, 100.0]
+    v = sp.log_range(0.0, 1.0, 0.3)  # 1, 10^0.3, 10^0.6, 10^0.9: the end is not on the grid
     assert len(v) == 4 and v[-1] == pytest.approx(10 ** 0.9)
-    assert sw.lin_range(1.0, 0.0, -0.25) == [1.0, 0.75, 0.5, 0.25, 0.0]
-    assert sw.log_range(-1, -1, 0.5) == [0.1]
+    assert sp.lin_range(1.0, 0.0, -0.25) == [1.0, 0.75, 0.5, 0.25, 0.0]
+    assert sp.log_range(-1, -1, 0.5) == [0.1]
 
 
 @pytest.mark.parametrize("spec, msg", [
@@ -68,8 +71,8 @@ def test_log_range_positive_and_partial_span():
     (3.0, "a single value belongs in [fixed]"),
 ])
 def test_bad_ranges(spec, msg):
-    with pytest.raises(sw.SweepError) as e:
-        sw.expand_values("activation.passage_time", spec)
+    with pytest.raises(sp.SweepError) as e:
+        sp.expand_values("activation.passage_time", spec)
     assert msg in str(e.value)
 
 
@@ -77,7 +80,7 @@ def test_product_in_file_order(tmp_path):
     f = write_sweep(tmp_path, '[parameters]\n"fluid.viscosity" = [0.01, 0.02]\n'
                     '"fluid.amplitude" = { log10_from = 0.0, log10_to = -1.0, log10_step = -0.5 }\n'
                     '[parameters.time]\ndt = [0.01, 0.005]\n')
-    s = sw.load_sweep(f)
+    s = sp.load_sweep(f)
     assert list(s.parameters) == ["fluid.viscosity", "fluid.amplitude", "time.dt"]
     pts = s.points
     assert len(pts) == 12 and [p.index for p in pts] == list(range(12))
@@ -86,7 +89,7 @@ def test_product_in_file_order(tmp_path):
     assert pts[2].params["fluid.amplitude"] == pytest.approx(10 ** -0.5)
     assert pts[-1].params == {"fluid.viscosity": 0.02, "fluid.amplitude": 0.1, "time.dt": 0.005}
     assert s.base == TG.resolve() and s.name == "s"
-    cases = sw.validate_points(s)
+    cases = point_cases.validate_points(s)
     assert cases[7]["fluid.viscosity"] == 0.02 and cases[7]["grid.cells"] == [16, 16]
     assert cases[7]["case.name"] == "s-0007"
 
@@ -95,40 +98,70 @@ def test_groups_vary_keys_together(tmp_path):
     f = write_sweep(tmp_path, '[parameters]\n"fluid.viscosity" = [0.01, 0.02]\n'
                     'timing = [{ "time.dt" = 0.01, "time.t_end" = 0.05 }, { "time.dt" = 0.005, "time.t_end" = 0.02 }]',
                     fixed={"grid.cells": [16, 16]})
-    pts = sw.load_sweep(f).points
+    pts = sp.load_sweep(f).points
     assert len(pts) == 4
     assert pts[1].params == {"fluid.viscosity": 0.01, "time.dt": 0.005, "time.t_end": 0.02}
     bad = write_sweep(tmp_path, '[parameters]\ng = [{ "time.dt" = 0.01 }, { "time.t_end" = 0.05 }]', name="b.toml")
-    with pytest.raises(sw.SweepError, match="must set the same keys"):
-        sw.load_sweep(bad)
+    with pytest.raises(sp.SweepError, match="must set the same keys"):
+        sp.load_sweep(bad)
 
 
 def test_stable_dt_lowers_unstable_steps(tmp_path):
     body = '[parameters]\n"fluid.amplitude" = [1.0, 50.0]'
-    with pytest.raises(sw.SweepError, match="stability estimate"):
-        sw.validate_points(sw.load_sweep(write_sweep(tmp_path, body)))
+    with pytest.raises(sp.SweepError, match="stability estimate"):
+        point_cases.validate_points(sp.load_sweep(write_sweep(tmp_path, body)))
     f = write_sweep(tmp_path, body, name="st.toml")
     f.write_text("stable_dt = true\n" + f.read_text())
-    cases = sw.validate_points(sw.load_sweep(f))
+    cases = point_cases.validate_points(sp.load_sweep(f))
     assert cases[0]["time.dt"] == 0.01  # already stable: untouched
     assert 0.003 < cases[1]["time.dt"] < 0.0039  # 0.5 h / (50 + |U0|) with h = 2 pi / 16
 
 
+def _count_points_from_toml(parameters: dict) -> int:
+    """The number of points a [parameters] table describes, computed from the TOML alone
+    (not with the sweep module): the product over parameters of a list's length or of a
+    range's count floor((to - from) / step) + 1; a sub-table ``[parameters.<section>]``
+    holds one parameter per key."""
+    import math
+
+    count = 1
+    for key, v in parameters.items():
+        if isinstance(v, list):
+            count *= len(v)
+        elif isinstance(v, dict) and {"log10_from", "log10_to", "log10_step"} <= set(v):
+            count *= int(math.floor((v["log10_to"] - v["log10_from"]) / v["log10_step"] + 1e-9)) + 1
+        elif isinstance(v, dict) and {"from", "to", "step"} <= set(v):
+            count *= int(math.floor((v["to"] - v["from"]) / v["step"] + 1e-9)) + 1
+        elif isinstance(v, dict):
+            count *= _count_points_from_toml(v)
+        else:
+            raise AssertionError(f"{key}: not a list or range: {v!r}")
+    return count
+
+
 def test_shipped_sweeps_parse():
+    """Every shipped sweep file loads (known top-level keys, its base exists) and its number
+    of points equals the product of its parameter list lengths computed independently from
+    the TOML; for the sweeps whose size the study design fixes, also that number (written
+    here by hand: e.g. multi_cycle_2d/3d = 3 passage times; turning = 3 moduli x 11
+    passage times)."""
     d = ROOT / "cases" / "sweeps"
     n = {"wave_speed_table_2d": 3, "wave_speed_table_3d": 3, "turning_2d": 33,
-         "turning_2d_reduced": 6, "turning_3d": 33}
+         "turning_2d_reduced": 6, "turning_3d": 33, "multi_cycle_2d": 3, "multi_cycle_3d": 3}
+    seen = set()
     for f in sorted(d.glob("*.toml")):
-        doc = sw.tomllib.loads(f.read_text())
-        assert set(doc) <= set(sw.TOP_LEVEL_KEYS), f
-        params = {k: sw.expand_values(k, v) for k, v in doc.get("parameters", {}).items()}
-        count = 1
-        for v in params.values():
-            count *= len(v)
+        doc = sp.tomllib.loads(f.read_text())
+        assert set(doc) <= set(sp.TOP_LEVEL_KEYS), f
+        expected = _count_points_from_toml(doc.get("parameters", {}))
+        points = sp.load_sweep(f).points
+        assert len(points) == expected, (f.name, len(points), expected)
+        assert [p.index for p in points] == list(range(expected)), f.name
         if f.stem in n:
-            assert count == n[f.stem], f
-    t = sw.tomllib.loads((d / "turning_2d.toml").read_text())
-    taus = sw.expand_values("activation.passage_time", t["parameters"]["activation.passage_time"])
+            assert expected == n[f.stem], (f.name, expected)
+            seen.add(f.stem)
+    assert seen == set(n), f"shipped sweeps missing: {set(n) - seen}"
+    t = sp.tomllib.loads((d / "turning_2d.toml").read_text())
+    taus = sp.expand_values("activation.passage_time", t["parameters"]["activation.passage_time"])
     assert taus[0] == 1.0 and taus[-1] == 0.01
 
 
@@ -143,8 +176,8 @@ def test_shipped_sweeps_parse():
 ])
 def test_sweep_file_errors(tmp_path, body, msg):
     f = write_sweep(tmp_path, body)
-    with pytest.raises(sw.SweepError) as e:
-        sw.load_sweep(f)
+    with pytest.raises(sp.SweepError) as e:
+        sp.load_sweep(f)
     assert msg in str(e.value)
 
 
@@ -163,8 +196,8 @@ def test_bad_point_values_rejected_before_running(tmp_path, capsys):
 
 def test_missing_base(tmp_path):
     (tmp_path / "s.toml").write_text('base = "nope.toml"\n[parameters]\n"fluid.viscosity" = [1.0]\n')
-    with pytest.raises(sw.SweepError, match="does not exist"):
-        sw.load_sweep(tmp_path / "s.toml")
+    with pytest.raises(sp.SweepError, match="does not exist"):
+        sp.load_sweep(tmp_path / "s.toml")
 
 
 def test_dry_run(tmp_path, capsys):
@@ -181,12 +214,32 @@ def test_dry_run(tmp_path, capsys):
 
 
 # ------------------------------------------------------------------ local runs
+LOCAL_BODY = '[parameters]\n"fluid.amplitude" = [1.0, 0.5, 0.25]'
+
+
 @pytest.fixture(scope="module")
-def local_sweep(tmp_path_factory):
+def local_sweep_pristine(tmp_path_factory):
+    """One local 3-point sweep, run once per module and never modified: tests get copies."""
     tmp = tmp_path_factory.mktemp("local")
-    f = write_sweep(tmp, '[parameters]\n"fluid.amplitude" = [1.0, 0.5, 0.25]')
+    f = write_sweep(tmp, LOCAL_BODY)
     out = tmp / "out"
     rc = cli.main(["sweep", str(f), "--out", str(out), "--workers", "2"])
+    return out, rc
+
+
+@pytest.fixture
+def local_sweep(local_sweep_pristine, tmp_path):
+    """A fresh copy of the finished local sweep (its sweep file and output directory) in this
+    test's own tmp_path, so a test that deletes or reruns points cannot affect another and
+    the tests pass in any order."""
+    import shutil
+
+    pristine, rc = local_sweep_pristine
+    tmp = tmp_path / "local"
+    tmp.mkdir()
+    f = write_sweep(tmp, LOCAL_BODY)
+    out = tmp / "out"
+    shutil.copytree(pristine, out)
     return f, out, rc
 
 
@@ -239,7 +292,7 @@ def test_killed_point_rerun_on_resume(local_sweep):
     (out / "points" / "0001" / "checkpoint.npz").unlink()
     (out / "points" / "0002" / "summary.json").unlink()
     before = mtimes(out)
-    rows = sw.gather(out)
+    rows = rt.gather(out)
     assert [r["status"] for r in rows] == ["completed", "pending", "pending"]
     assert "no summary.json" in rows[1]["error"]
     res = sw.run_sweep(f, out, workers=2, quiet=True)
@@ -285,13 +338,13 @@ def test_failed_point_recorded_others_complete(tmp_path):
 def test_run_point_failure_without_summary(tmp_path):
     """A run that dies before writing a summary (here: an unreadable case) is 'failed' with its error."""
     pdir = tmp_path / "points" / "0000"
-    r = sw.run_point({"dir": str(pdir), "case_text": "[grid]\ncells = [16, 16]\n", "action": "run",
+    r = runner.run_point({"dir": str(pdir), "case_text": "[grid]\ncells = [16, 16]\n", "action": "run",
                       "threads": 1, "index": 0})
     assert r["status"] == "failed" and r["rc"] == 3
     assert "required" in r["error"]
     fail = json.loads((pdir / "failure.json").read_text())
     assert fail["status"] == "failed" and fail["rc"] == 3
-    row = sw.collect_rows(tmp_path, [sw.Point(0, {"fluid.viscosity": 1.0})])[0]
+    row = rt.collect_rows(tmp_path, [sp.Point(0, {"fluid.viscosity": 1.0})])[0]
     assert row["status"] == "failed" and "required" in row["error"]
 
 
@@ -322,8 +375,8 @@ def test_jobqueue_cluster_from_sweep_file(tmp_path):
     pytest.importorskip("dask_jobqueue")
     f = write_sweep(tmp_path, '[parameters]\n"fluid.amplitude" = [1.0]\n[cluster]\nkind = "slurm"\n'
                     'cores = 8\nmemory = "16GB"\nwalltime = "01:30:00"\njobs = 3\nqueue = "short"')
-    s = sw.load_sweep(f)
-    cluster = sw.make_cluster(s.cluster, scale=False)
+    s = sp.load_sweep(f)
+    cluster = backends.make_cluster(s.cluster, scale=False)
     try:
         script = cluster.job_script()
     finally:

@@ -18,7 +18,8 @@ Grids: 2D 16 x 12 on [0,1) x [0,0.8) and 3D 12 x 10 x 14 on [0,1) x [0,0.9) x [0
   a coarse mesh gets quadrature points with nearest-neighbour spacing and covering
   distance <= h / point_density, constant velocities are reproduced at the nodes, and the
   nodal mode is exactly plain spreading / interpolation at the nodes;
-* float32 smoke test (backend re-initialised to f32, then restored to f64).
+* float32 against float64 on the same inputs: spread, interpolate and TransferPoints agree
+  to 1e-5 relative (backend re-initialised to f32, then restored to f64).
 """
 
 import itertools
@@ -116,13 +117,19 @@ def test_methods_agree_and_colour_is_deterministic(cells):
 
 
 @pytest.mark.parametrize("kernel", KERNEL_NAMES)
-@pytest.mark.parametrize("n", [10, 11, 23, 64])
+@pytest.mark.parametrize("n", [20, 21, 23, 64])
 def test_colour_blocks_of_one_colour_never_share_a_face(kernel, n):
     """The invariant behind the race-free colouring, per axis: the faces / centres touched
     by points of block j and of block j+2 (same colour) are disjoint, also for points
-    within 1e-13 cells of cell boundaries (rounding may move them to the next cell)."""
+    within 1e-13 cells of cell boundaries (rounding may move them to the next cell).
+
+    Every case has >= 4 blocks per axis, so same-colour neighbours exist and the check runs:
+    n = 20 gives 4 blocks of exactly the minimum width (5 cells, the tightest case), 21 and
+    23 uneven widths (5 and 6), 64 gives 12 blocks.  (With 2 blocks per axis, n < 20 at
+    block = 5, a colour holds one block per axis and there is no pair to check.)"""
     T = Transfer(Grid((n, n), (1.0, 1.0)), kernel, method="colour", block=5)
     nb = T._nb[0]
+    assert nb >= 4 and nb % 2 == 0, nb
     rng = np.random.default_rng(12)
     c = np.arange(n)
     s = np.concatenate([rng.uniform(0, n, 5000), c, c + 1e-13, c - 1e-13, c + 0.5, c + 0.5 - 1e-13])
@@ -136,10 +143,11 @@ def test_colour_blocks_of_one_colour_never_share_a_face(kernel, n):
             for k in range(T.kernel.support):
                 for j in range(nb):
                     touched[j].update(np.mod(base[block == j] + k, n).tolist())
-    if nb > 2:
-        for j in range(nb):
-            assert not touched[j] & touched[(j + 2) % nb], (j, nb)
-    assert min(np.bincount(block)) > 0 and n // nb >= 5
+    for j in range(nb):
+        assert not touched[j] & touched[(j + 2) % nb], (j, nb)
+    assert np.bincount(block, minlength=nb).min() > 0  # every block has points
+    cells_per_block = np.bincount(np.arange(n) * nb // n, minlength=nb)
+    assert cells_per_block.min() >= 5 and n // nb >= 5
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -370,30 +378,44 @@ def test_transfer_points_rejects_bad_mesh():
         TransferPoints(grid, pts, cells[:, :2])
 
 
-def test_float32_smoke():
-    """Spread / interpolate / TransferPoints under f32, then f64 is restored and works."""
+def test_float32_matches_float64():
+    """Single precision validated against double precision on the same inputs (values that
+    are exact in float32, so only the arithmetic differs): spread, interpolate and
+    TransferPoints grid -> nodes under f32 equal their f64 results to 1e-5 relative to the
+    largest value (float32 round-off, eps = 6e-8, over the W^3 = 64-weight stencil sums and
+    point positions up to ~40 cells from the origin), the f32 outputs are float32 and the f32
+    spreading is still the adjoint of interpolation (1e-4); then f64 is restored and works."""
     grid = GRIDS[3]
     rng = np.random.default_rng(11)
+    X = random_points(rng, grid, 500).astype(np.float32)
+    F = rng.standard_normal((500, 3)).astype(np.float32)
+    u = rng.standard_normal(grid.vector_shape).astype(np.float32)
+    pts, cells = mesh(3, 2, 0.3, 0.6)
+    pts = pts.astype(np.float32).astype(np.float64)  # the same nodes under both precisions
     try:
         backend.init("cpu", "f32", 2)
-        X = random_points(rng, grid, 500).astype(np.float32)
-        F = rng.standard_normal((500, 3)).astype(np.float32)
-        u = rng.standard_normal(grid.vector_shape).astype(np.float32)
         T = Transfer(grid)
-        f = T.spread(F, X)
-        U = T.interpolate(u, X)
-        assert f.dtype == np.float32 and U.dtype == np.float32
-        lhs = np.sum(f.astype(np.float64) * u) * grid.cell_volume
-        assert rel(lhs, np.sum(F.astype(np.float64) * U)) < 1e-4
-        pts, cells = mesh(3, 2, 0.3, 0.6)
-        tp = TransferPoints(T, pts, cells)
-        Un = tp.grid_to_nodes(u, pts)
-        assert Un.dtype == np.float32 and np.all(np.isfinite(Un))
+        f32 = T.spread(F, X)
+        U32 = T.interpolate(u, X)
+        assert f32.dtype == np.float32 and U32.dtype == np.float32
+        lhs = np.sum(f32.astype(np.float64) * u) * grid.cell_volume
+        assert rel(lhs, np.sum(F.astype(np.float64) * U32)) < 1e-4
+        Un32 = TransferPoints(T, pts, cells).grid_to_nodes(u, pts)
+        assert Un32.dtype == np.float32
     finally:
         backend.init("cpu", "f64", 2)
-    X = random_points(rng, grid, 50)
-    F = rng.standard_normal((50, 3))
-    u = rng.standard_normal(grid.vector_shape)
     T = Transfer(grid)
-    lhs = np.sum(T.spread(F, X) * u) * grid.cell_volume
-    assert rel(lhs, np.sum(F * T.interpolate(u, X))) < 1e-12
+    f64 = T.spread(F.astype(np.float64), X.astype(np.float64))
+    U64 = T.interpolate(u.astype(np.float64), X.astype(np.float64))
+    Un64 = TransferPoints(T, pts, cells).grid_to_nodes(u.astype(np.float64), pts)
+    assert f64.dtype == np.float64
+    errs = {name: np.abs(a.astype(np.float64) - b).max() / np.abs(b).max()
+            for name, a, b in (("spread", f32, f64), ("interpolate", U32, U64),
+                               ("grid_to_nodes", Un32, Un64))}
+    print("f32 vs f64, max relative difference: "
+          + ", ".join(f"{k} {v:.1e}" for k, v in errs.items()))
+    for name, err in errs.items():
+        assert err < 1e-5, (name, err)
+    # f64 works again: the adjoint identity to round-off
+    lhs = np.sum(f64 * u) * grid.cell_volume
+    assert rel(lhs, np.sum(F.astype(np.float64) * U64)) < 1e-12

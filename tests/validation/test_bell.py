@@ -1,8 +1,10 @@
 """Validation of the jellyfish model (issue 4), reduced 2D mode at a coarse CI grid.
 
-* Momentum: an internal (active) stress cannot push the body: a ``uniform``
-  activation of the mirror-symmetric bell section gives no turn (|angle| < 0.5 deg),
-  and the section stays mirror-symmetric (x -> -x) to round-off.
+* Symmetry: a ``uniform`` activation of the mirror-symmetric bell section gives no turn
+  (|angle| < 1e-8 deg, round-off), the section stays mirror-symmetric (x -> -x), both
+  margins and both stopping vortices agree and the centroid does not drift sideways, all
+  to round-off; and it swims forward (apex first, axial displacement between 1e-3 and 1
+  times the margin's stroke).
 * Turning: a ``bidirectional`` wave near the material wave speed (tau = 0.2 s, c_a =
   0.31 m/s ~ c_t) turns the section; moving the pacemaker to the other margin is the
   mirror image, so the turn measured from the pacemaker (both measures) is the same
@@ -25,18 +27,47 @@ COARSE = {"grid.cells": [128, 128], "time.dt": 1e-3, "output.diagnostics_every":
 
 
 def test_uniform_activation_swims_without_turning(tmp_path):
+    """Uniform activation of the mirror-symmetric (x -> 2c - x) bell section, validated
+    against that symmetry and against the sign the physics gives:
+
+    * symmetry (exact for the discrete scheme, so to round-off): the nodes stay mirror
+      images (< 1e-9 m), the turn angles (body and axis) are round-off (< 1e-8 deg;
+      measured 2e-13 to 1.2e-12 deg), the inside and outside margins contract alike and
+      the two stopping vortices are equal (relative difference < 1e-9; measured ~3e-13),
+      and the centroid does not move sideways (< 1e-12 m);
+    * it swims: the contraction expels the bell cavity's fluid through the opening, so the
+      reaction moves the bell apex first, ``swim_distance_axial`` > 0 (forward; measured
+      1.5e-4 m at t = 0.6 s, the margin stroke delta = contraction * r = 2.0e-3 m).
+      Bounded by physical scales, not by the measured value: above 1e-3 delta = 2e-6 m (a
+      real displacement, ten orders above the ~1e-16 m round-off of the lateral drift) and
+      below delta (a bell that moves farther than its margin strokes in the first stroke,
+      at a swimming Reynolds number U r / nu ~ 5, U the mean swim speed, would be a
+      plausibility failure: a loose sanity bound, not a theorem)."""
     s, sim = run_case("bell_swim_2d", tmp_path, **COARSE, **{"time.t_end": 0.6})
     body = sim.model.body
     mirror = body.geometry.info["mirror"]
-    x = body.x
+    x = body.x.astype(np.float64)
     c = 0.08  # the box centre: the section is centred on x = L/2
     sym = np.abs((2 * c - x[mirror, 0]) - x[:, 0]).max() + np.abs(x[mirror, 1] - x[:, 1]).max()
-    print(f"uniform: turn {s['turn_angle_deg']:.2e} deg, symmetry defect {sym:.2e} m, "
-          f"contraction {s['contraction_pct']:.2f} %, axial displacement {s['swim_distance_axial']:.2e} m")
+    w = body.mesh.node_volumes / body.mesh.node_volumes.sum()
+    lateral = float(w @ x[:, 0]) - c
+    stroke = s["contraction_pct"] / 100.0 * sim.case["body.radius"]
+    d = s["swim_distance_axial"]
+    print(f"uniform: turn {s['turn_angle_deg']:.2e} deg (axis {s['axis_turn_deg']:.2e}), "
+          f"symmetry defect {sym:.2e} m, lateral centroid drift {lateral:.2e} m, contraction "
+          f"outside/inside {s['contraction_pct']:.6f} / {s['contraction_inside_pct']:.6f} %, "
+          f"axial displacement {d:.3e} m = {d / stroke:.3f} x margin stroke {stroke:.3e} m")
     assert s["status"] == "completed"
-    assert abs(s["turn_angle_deg"]) < 0.5
     assert sym < 1e-9
+    assert abs(s["turn_angle_deg"]) < 1e-8 and abs(s["axis_turn_deg"]) < 1e-8
     assert s["contraction_pct"] > 1.0      # the activation does deform the bell
+    for k in ("contraction_pct", "hyperextension_pct"):
+        out, ins = s[k], s[k.replace("_pct", "_inside_pct")]
+        assert abs(out - ins) <= 1e-9 * max(abs(out), abs(ins)) + 1e-12, (k, out, ins)
+    gi, go = s["circulation_inside"], s["circulation_outside"]
+    assert gi > 0 and abs(go - gi) <= 1e-9 * gi
+    assert abs(lateral) < 1e-12
+    assert 1e-3 * stroke < d < stroke      # forward, apex first
 
 
 @pytest.mark.parametrize("tau", [0.2])

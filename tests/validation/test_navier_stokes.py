@@ -107,14 +107,46 @@ def test_double_shear_layer_stable_and_symmetric():
 
 @pytest.mark.parametrize("cells", [(16, 12), (8, 10, 6)])
 def test_fourier_symbols_match_stencils(cells):
-    """D (Fourier) == divergence stencil and L (Fourier) == Laplacian stencil to round-off."""
+    """The Fourier symbols of ``fourier.py`` against the stencils the solver applies, on a
+    random field (every Fourier mode of the anisotropic box at once), to round-off (1e-10
+    relative to the largest value):
+
+    * divergence: ``ops.divergence`` (faces -> centres) == inverse FFT of ``D . u_hat``;
+    * Laplacian: the viscous term of both right-hand-side kernels of the step -- the AB2
+      kernel (``PaddedStencil.rhs``) and the start-up kernel (``rhs_advected``), run with
+      rho = 0, rho/dt = 0, mu = 2, f = 0 so that s = L u -- == inverse FFT of
+      ``L u_hat`` with ``L = -sum_a 4/h_a^2 sin^2(k_a h_a/2)``;
+    * the symbol identity ``L = sum_a D_a G_a`` (projection consistency)."""
+    from ibfsi.fluid.padded import padded_stencil
+
     g = Grid(cells, tuple(0.5 + 0.1 * a for a in range(len(cells))))
     fs = FourierSolver(g)
+    inv_h = ops.pad3([1 / h for h in g.h])
     u = np.random.default_rng(2).normal(size=g.vector_shape)
     div = np.zeros(g.cells)
-    ops.divergence(u, div, g.cells, g.dim, ops.pad3([1 / h for h in g.h]))
+    ops.divergence(u, div, g.cells, g.dim, inv_h)
     div_f = fs.inverse(fs.divergence_hat(fs.forward(u))[None])[0]
     assert np.abs(div - div_f).max() < 1e-10 * np.abs(div).max()
+
+    lap_f = fs.inverse(fs.L[None] * fs.forward(u))
+    zero = np.zeros(g.vector_shape)
+    lap_padded = np.zeros(g.vector_shape)
+    ps = padded_stencil(g.cells)
+    ps.fill(u)
+    ps.rhs(np.zeros(g.vector_shape), zero, lap_padded, inv_h, 0.0, 0.0, 2.0, 1.0, 0.0)
+    lap_start = np.zeros(g.vector_shape)
+    ps.rhs_advected(np.zeros(g.vector_shape), np.zeros(g.vector_shape), zero, lap_start, inv_h,
+                    0.0, 0.0, 2.0, 1.0, 0.0)
+    scale = np.abs(lap_f).max()
+    err_padded = np.abs(lap_padded - lap_f).max() / scale
+    err_start = np.abs(lap_start - lap_f).max() / scale
+    print(f"Laplacian stencil vs symbol, max rel. difference: padded {err_padded:.2e}, "
+          f"start-up {err_start:.2e}")
+    assert err_padded < 1e-10 and err_start < 1e-10
+
+    DG = sum(fs.D[a] * fs.G[a] for a in range(g.dim))
+    assert np.abs(DG.imag).max() < 1e-10 * np.abs(fs.L).max()
+    assert np.abs(DG.real - fs.L).max() < 1e-10 * np.abs(fs.L).max()
 
 
 def test_single_precision_step():

@@ -1,0 +1,70 @@
+"""Registry entries of the jellyfish bodies: the 3D ``bell``, its 2D axial
+``bell_section`` and the 2D margin ``ring`` (geometry in :mod:`ibfsi.bodies.bell` and
+:mod:`ibfsi.bodies.section`; probes in :mod:`ibfsi.bodies.bell_probes`)."""
+
+from __future__ import annotations
+
+from ..keys import Key
+from ..solid.mesh import SolidMesh
+from . import bell, section
+from .registry import BODY_SHAPES, BodyShape
+
+RADIUS = Key("float", None, "bell margin radius r; ring mean radius", unit="m", gt=0)
+BELL_KEYS = {
+    "radius": RADIUS,
+    "height": Key("float", None, "bell: vertical semi-axis of the exumbrellar hemi-ellipsoid", unit="m", gt=0),
+    "apex_thickness": Key("float", None, "bell: mesoglea thickness at the apex", unit="m", gt=0),
+    "margin_thickness": Key("float", None, "bell: mesoglea thickness at the margin", unit="m", gt=0),
+    "muscle_fraction": Key("float", None, "bell: muscle band extent from the margin, fraction of the arc "
+                           "to the apex", gt=0, max=1),
+}
+THICKNESS = Key("float", None, "ring: radial wall thickness", unit="m", gt=0)
+
+
+def bell_height(b) -> float:
+    return b.height if b.height is not None else bell.HEIGHT_RATIO * b.radius
+
+
+def _bell_check(b, err):
+    if b.radius is None:
+        return
+    r = b.radius
+    for key in ("height", "apex_thickness", "margin_thickness"):
+        v = getattr(b, key)
+        if v is not None and v > 2 * r:
+            err(key, f"{v:g} m is implausibly large for a bell of radius {r:g} m")
+    ht = bell_height(b)
+    at = b.apex_thickness if b.apex_thickness is not None else bell.APEX_THICKNESS_RATIO * r
+    if at >= ht:
+        err("apex_thickness", f"must be smaller than the bell height ({ht:g} m)")
+
+
+def _bell_kw(b, h):
+    kw = dict(radius=b.radius, height=b.height, apex_thickness=b.apex_thickness,
+              margin_thickness=b.margin_thickness, h=h)
+    if b.muscle_fraction is not None:
+        kw["muscle_fraction"] = b.muscle_fraction
+    return kw
+
+
+def _as_body(geo):
+    return SolidMesh(geo.points, geo.cells), geo, geo.fibres
+
+
+BODY_SHAPES.register(BodyShape(
+    name="ring", dim=2, doc="the margin ring seen from above (the reduced 2D resonance mode)",
+    keys={"radius": RADIUS, "thickness": THICKNESS}, required=("radius", "thickness"),
+    build=lambda b, c, h: _as_body(section.ring(radius=b.radius, thickness=b.thickness, h=h,
+                                                center=tuple(c))),
+    extent=lambda b: None if b.radius is None or b.thickness is None else b.radius + b.thickness / 2,
+    fibres=True, probes=("ring", "wave_speed")))
+BODY_SHAPES.register(BodyShape(
+    name="bell_section", dim=2, doc="the bell's axial cross-section (2D, forward swimming)",
+    keys=BELL_KEYS, required=("radius",), height=bell_height, extent=lambda b: b.radius,
+    build=lambda b, c, h: _as_body(section.bell_section(center=tuple(c), **_bell_kw(b, h))),
+    fibres=True, azimuthal=False, probes=("bell",), check=_bell_check))
+BODY_SHAPES.register(BodyShape(
+    name="bell", dim=3, doc="the 3D jellyfish bell (Hoover et al. 2021)",
+    keys=BELL_KEYS, required=("radius",), height=bell_height, extent=lambda b: b.radius,
+    build=lambda b, c, h: _as_body(bell.bell_3d(center=tuple(c), **_bell_kw(b, h))),
+    fibres=True, probes=("bell", "wave_speed"), check=_bell_check))

@@ -1,0 +1,45 @@
+"""The body-shape registry: each ``body.shape`` is one :class:`BodyShape` entry.
+
+An entry owns the ``[body]`` keys only its shape (or a few shapes) use, with their
+units and meaning, says which are required, how to build the mesh, how far the
+body reaches (the box-fit check), whether it carries circumferential fibres (and
+so can be activated), and which probes it brings.  The schema, the case checks,
+the builder and the probe set all read the entry, so a new shape is one module
+that calls ``BODY_SHAPES.register(BodyShape(...))`` and is imported by
+:mod:`ibfsi.bodies.catalog` (or by the user before the case is loaded).
+
+``build(b, center, h)`` gets the typed ``[body]`` section ``b`` (attribute
+access, see :meth:`ibfsi.io.case.Case.section`), the body centre and the target
+node spacing, and returns ``(mesh, geometry, fibres)``: a
+:class:`ibfsi.solid.mesh.SolidMesh`, and for fibred shapes a
+:class:`ibfsi.bodies.geometry.BodyGeometry` and its ``(n_el, d)`` fibre
+directions (else None, None).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from ..keys import Key
+from ..registry import Registry
+
+
+@dataclass(frozen=True)
+class BodyShape:
+    name: str
+    dim: int | None                    # 2, 3, or None (any: a mesh file)
+    doc: str
+    build: Callable[[Any, Any, float], tuple]
+    keys: dict[str, Key] = field(default_factory=dict)
+    required: tuple[str, ...] = ()
+    extent: Callable[[Any], float | None] | None = None   # half-extent (radius-like), for the box fit
+    axis_extents: Callable[[Any], list[float] | None] | None = None   # per-axis half-extents instead
+    height: Callable[[Any], float] | None = None          # bells: vertical size, centred in the box
+    fibres: bool = False               # circumferential fibres: can carry active tension
+    azimuthal: bool = True             # has an azimuth about a vertical axis (the sector pattern)
+    probes: tuple[str, ...] = ()       # names in ibfsi.probe.PROBES that this shape brings
+    check: Callable[[Any, Callable], None] | None = None   # extra checks: check(b, err(key, msg))
+
+
+BODY_SHAPES: Registry[BodyShape] = Registry("body", "body.shape")

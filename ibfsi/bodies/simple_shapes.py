@@ -1,0 +1,70 @@
+"""Registry entries of the simple solids: disk, ellipse, annulus (2D); ball, ellipsoid,
+spherical shell (3D).  Meshes from :mod:`ibfsi.solid.shapes`; the annulus and the
+spherical shell carry circumferential fibres ``e_theta`` about the vertical axis
+through the centre (hoop tension, the pressurised-ring test)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..keys import Key
+from ..solid import shapes
+from .geometry import BodyGeometry, azimuth, e_theta, element_centroids
+from .registry import BODY_SHAPES, BodyShape
+
+RADIUS = Key("float", None, "disk / ball radius", unit="m", gt=0)
+SEMI_AXES = Key("floats", None, "ellipse / ellipsoid semi-axes", unit="m", length=(2, 3), gt=0)
+INNER = Key("float", None, "annulus / spherical shell inner radius R_i", unit="m", gt=0)
+OUTER = Key("float", None, "annulus / spherical shell outer radius R_o", unit="m", gt=0)
+
+
+def hoop_fibres(mesh, center):
+    """Geometry with fibres e_theta about the vertical axis through ``center``, all muscle."""
+    cen = element_centroids(mesh.points, mesh.cells)
+    theta = azimuth(cen[:, :2], center[:2])
+    fibres = e_theta(theta, mesh.dim)
+    geo = BodyGeometry(points=mesh.points, cells=mesh.cells, fibres=fibres,
+                       muscle=np.ones(len(mesh.cells), dtype=bool), theta=theta,
+                       margin_nodes={}, axis=None, apex=None, info={})
+    return geo, fibres
+
+
+def _shell_check(b, err):
+    if b.inner_radius is not None and b.outer_radius is not None and b.inner_radius >= b.outer_radius:
+        err("inner_radius", f"must be smaller than outer_radius ({b.outer_radius:g} m)")
+
+
+def _stretched(b):
+    if b.semi_axes is None:
+        return None
+    ext = list(b.semi_axes)
+    return [e * s for e, s in zip(ext, b.initial_stretch or [1.0] * len(ext))]
+
+
+def _solid(name, dim, mesher, doc, key, radius_of):
+    BODY_SHAPES.register(BodyShape(
+        name=name, dim=dim, doc=doc, keys={key: {"radius": RADIUS, "semi_axes": SEMI_AXES}[key]},
+        required=(key,), build=lambda b, c, h: (mesher(b, c, h), None, None),
+        extent=radius_of, axis_extents=_stretched if key == "semi_axes" else None))
+
+
+def _shell(name, dim, mesher, doc, probes=()):
+    def build(b, c, h):
+        mesh = mesher(b.inner_radius, b.outer_radius, c, h)
+        geo, fibres = hoop_fibres(mesh, c)
+        return mesh, geo, fibres
+
+    BODY_SHAPES.register(BodyShape(
+        name=name, dim=dim, doc=doc, keys={"inner_radius": INNER, "outer_radius": OUTER},
+        required=("inner_radius", "outer_radius"), build=build, extent=lambda b: b.outer_radius,
+        fibres=True, check=_shell_check, probes=probes))
+
+
+_solid("disk", 2, lambda b, c, h: shapes.disk(b.radius, c, h), "a solid disk", "radius", lambda b: b.radius)
+_shell("annulus", 2, shapes.annulus, "a thick ring with hoop fibres (pressurised-ring test)",
+       probes=("pressure_jump",))
+_solid("ellipse", 2, lambda b, c, h: shapes.ellipse(b.semi_axes, c, h), "a solid ellipse", "semi_axes", None)
+_solid("ball", 3, lambda b, c, h: shapes.ball(b.radius, c, h), "a solid ball", "radius", lambda b: b.radius)
+_shell("spherical_shell", 3, shapes.spherical_shell, "a thick spherical shell with hoop fibres")
+_solid("ellipsoid", 3, lambda b, c, h: shapes.ellipsoid(b.semi_axes, c, h), "a solid ellipsoid",
+       "semi_axes", None)
