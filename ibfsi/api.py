@@ -16,14 +16,10 @@ Taichi is initialised by the first ``run`` (``ibfsi.backend.init``), never at im
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from .io import toml as tomllib
 
 
 class Run:

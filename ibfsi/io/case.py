@@ -15,15 +15,11 @@ import copy
 import dataclasses
 import difflib
 import math
-import sys
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from . import toml as tomllib
 
 import tomli_w
 

@@ -48,8 +48,8 @@ def refinement_levels(case, refine: tuple[str, ...], levels: int, ratio: float,
     bad = [r for r in refine if r not in REFINE]
     if bad:
         raise CaseError([f"--refine: {', '.join(bad)} not one of {', '.join(REFINE)}"])
-    cells0 = list(case["grid.cells"])
-    length0 = list(case["grid.length"])
+    cells0 = list(case.grid.cells)
+    length0 = list(case.grid.length)
     if cells:
         if "grid" not in refine and "box" not in refine:
             raise CaseError(["--cells: needs --refine grid (or box)"])
@@ -74,7 +74,7 @@ def refinement_levels(case, refine: tuple[str, ...], levels: int, ratio: float,
         if "box" in refine:
             ov["grid.length"] = [L * f for L in length0]
         if "dt" in refine:
-            ov["time.dt"] = case["time.dt"] / f
+            ov["time.dt"] = case.time.dt / f
         out.append(ov)
     return out
 
@@ -155,11 +155,11 @@ def study_table(out: Path, metrics: list[str], tolerance: float = 0.2) -> tuple[
         pdir = point_dir(out, p.index)
         s = output.read_json(pdir / "summary.json") if (pdir / "summary.json").exists() else {}
         c = load_case(sweep.base, sweep.overrides(p))
-        h = c["grid.length"][0] / c["grid.cells"][0]
+        h = c.grid.length[0] / c.grid.cells[0]
         grid_refined = "grid.cells" in p.params and "grid.length" not in p.params
-        hs.append(h if grid_refined else c["time.dt"])
-        rows.append({"level": p.index, "cells": "x".join(map(str, c["grid.cells"])),
-                     "box": "x".join(f"{L:g}" for L in c["grid.length"]), "h": h, "dt": c["time.dt"],
+        hs.append(h if grid_refined else c.time.dt)
+        rows.append({"level": p.index, "cells": "x".join(map(str, c.grid.cells)),
+                     "box": "x".join(f"{L:g}" for L in c.grid.length), "h": h, "dt": c.time.dt,
                      "status": s.get("status", "missing"), "wall_s": s.get("wall_seconds")})
         for m in metrics:
             v = _lookup(s, m) if s.get("status") == "completed" else None

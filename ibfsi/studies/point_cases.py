@@ -23,7 +23,7 @@ def point_case(sweep: Sweep, point: Point) -> Case:
     case = load_case(sweep.base, overrides=sweep.overrides(point))
     if sweep.stable_dt:
         dt_max, _ = estimate(case)
-        if case["time.dt"] > dt_max:
+        if case.time.dt > dt_max:
             case.data["time"]["dt"] = float(f"{dt_max:.4g}") if float(f"{dt_max:.4g}") <= dt_max \
                 else dt_max
     check_time_step(case)

@@ -35,15 +35,11 @@ import difflib
 import itertools
 import json
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from ..io import toml as tomllib
 
 from ..io.schema import SCHEMA
 
