@@ -7,10 +7,31 @@ import sys
 from pathlib import Path
 
 
+def _die_with_parent() -> None:
+    """A point of a sweep (``IBFSI_PARENT_PID`` set by the sweep's runner): receive SIGTERM when
+    the process that started it dies (Linux ``PR_SET_PDEATHSIG``), so that a lost worker's run
+    checkpoints and stops instead of running on as an orphan beside its retry."""
+    import os
+
+    parent = os.environ.get("IBFSI_PARENT_PID")
+    if not parent or not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))   # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != int(parent):   # the parent died before the request took effect
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
 def _cmd_run(args) -> int:
     from .io.case import CaseError, load_case, parse_override
     from .simulation import EXIT_CODES, RunDirError, Simulation, resume_case
 
+    _die_with_parent()
     try:
         if args.resume:
             if args.case:

@@ -12,6 +12,10 @@
     snapshots/        plane vorticity and the body at seven evenly spaced times
     figures/          quick-look figures (``ibfsi.io.quicklook``), also ``ibfsi plot RUN``
 
+An output that cannot be written (a full disk, a quota) stops the run as ``failed``
+with the reason and the last intact checkpoint (writes are atomic: a file is either
+the old one or the new one, never half of each).
+
 The time step is made uniform so that an integer number of steps lands exactly
 on t_end: dt_used = t_end / ceil(t_end / dt) <= dt.  Every output (diagnostics rows,
 mesh files, rerun frames, checkpoints, snapshots) and every probe's sampling has its
@@ -25,6 +29,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import signal
 import sys
 import time
@@ -45,7 +50,16 @@ class RunDirError(RuntimeError):
     pass
 
 
-EXIT_CODES = {"completed": 0, "diverged": 2, "interrupted": 130}
+EXIT_CODES = {"completed": 0, "diverged": 2, "failed": 5, "interrupted": 130}
+
+
+def _write_failure(e: OSError, ckpt: tuple | None) -> str:
+    """The reason of a run stopped by an output that could not be written (e.g. a full disk)."""
+    what = os.strerror(e.errno) if e.errno else str(e)
+    kept = ("no checkpoint was written yet" if ckpt is None else
+            f"the last checkpoint (step {ckpt[0]}, t = {ckpt[1]:.6g} s) is intact: free space and "
+            "continue with ibfsi run --resume")
+    return f"cannot write output ({what}: {e.filename or e}); {kept}"
 
 
 class Simulation:
@@ -100,6 +114,7 @@ class Simulation:
             self.case_file = prev.get("case_file") or self.case_file
             self.resumed = list(prev.get("resumed") or []) + [output.now_iso()]
         self._stop_signal = None
+        self.last_checkpoint = None
         self.mesh_series = None
         self.recorder = None
 
@@ -146,11 +161,13 @@ class Simulation:
                 "mesh_entries": self.mesh_series.entries if self.mesh_series else []}
         arrays["meta_json"] = np.frombuffer(json.dumps(output._jsonable(meta)).encode(), dtype=np.uint8)
         output.write_npz(self.out / "checkpoint.npz", arrays)
+        self.last_checkpoint = (self.model.steps, self.model.t)
         output.write_csv(self.out / "diagnostics.csv", self.rows)
 
     def _load_checkpoint(self):
         with np.load(self.out / "checkpoint.npz") as z:
             arrays = {k: z[k] for k in z.files}
+        self.last_checkpoint = (int(arrays["steps"]), float(arrays["t"]))
         meta = json.loads(arrays.pop("meta_json").tobytes().decode())
         self.model.load_state_arrays(arrays)
         self.rows = meta["rows"]
@@ -183,52 +200,54 @@ class Simulation:
             self.recorder = RerunRecorder(rrd, self.model)
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         status, reason = "running", None
+        bar = None
         try:
             if self.model.steps == 0:
                 self._record(force=True)
-            bar = None
             if self.progress:
                 from tqdm import tqdm
 
                 bar = tqdm(total=self.n_steps, initial=self.model.steps, unit="step",
                            desc=self.case.case.name, mininterval=1.0, file=sys.stderr,
                            dynamic_ncols=True)
-            while self.model.steps < self.n_steps:
-                k = self.model.steps + 1
-                self.model.step(self.dt, want_pressure=k == self.n_steps or (
-                    self.need_pressure and self.schedules["diagnostics"].due(k, k * self.dt)))
-                for p, when in self.sampling:
-                    if when.due(k, self.model.t):
-                        p.sample(self.model)
-                reason = self.model.health(self.dt)
-                if reason:
-                    status = "diverged"
-                    break
-                self._record()
-                if bar is not None:
-                    bar.update(1)
-                    if self.model.steps % 20 == 0:
-                        bar.set_postfix(t=f"{self.model.t:.4g}s", cfl=f"{self.model.cfl(self.dt):.2f}",
-                                        refresh=False)
-                if (self.schedules["checkpoint"].due(k, self.model.t)
-                        or self.schedules["checkpoint_wall"].due(k, self.model.t)):
-                    self.write_checkpoint()
-                if self._stop_signal is not None:
-                    status = "interrupted"
-                    reason = f"stopped by signal {signal.Signals(self._stop_signal).name}"
-                    self.write_checkpoint()
-                    break
-            else:
-                status = "completed"
-            if bar is not None:
-                bar.close()
+            status, reason = self._loop(bar)
             if status == "completed":
                 self._record(force=True)
                 self.write_checkpoint()
+        except OSError as e:   # an output that cannot be written: stop, keep what is intact
+            status, reason = "failed", _write_failure(e, self.last_checkpoint)
         finally:
+            if bar is not None:
+                bar.close()
             for s, h in old.items():
                 signal.signal(s, h)
         return self._finish(status, reason)
+
+    def _loop(self, bar) -> tuple[str, str | None]:
+        """Step to t_end; (status, reason): completed, diverged or interrupted."""
+        while self.model.steps < self.n_steps:
+            k = self.model.steps + 1
+            self.model.step(self.dt, want_pressure=k == self.n_steps or (
+                self.need_pressure and self.schedules["diagnostics"].due(k, k * self.dt)))
+            for p, when in self.sampling:
+                if when.due(k, self.model.t):
+                    p.sample(self.model)
+            reason = self.model.health(self.dt)
+            if reason:
+                return "diverged", reason
+            self._record()
+            if bar is not None:
+                bar.update(1)
+                if self.model.steps % 20 == 0:
+                    bar.set_postfix(t=f"{self.model.t:.4g}s", cfl=f"{self.model.cfl(self.dt):.2f}",
+                                    refresh=False)
+            if (self.schedules["checkpoint"].due(k, self.model.t)
+                    or self.schedules["checkpoint_wall"].due(k, self.model.t)):
+                self.write_checkpoint()
+            if self._stop_signal is not None:
+                self.write_checkpoint()
+                return "interrupted", f"stopped by signal {signal.Signals(self._stop_signal).name}"
+        return "completed", None
 
     def _record(self, force=False):
         """Write what is due at the current step (``force``: everything, at step 0 and the end)."""
@@ -273,11 +292,17 @@ class Simulation:
         if status != "completed":
             # the final state may be bad (diverged) or partial: metrics describe the run so far
             summary["max_divergence"] = summary.get("max_divergence", float("nan"))
-        output.write_csv(self.out / "diagnostics.csv", self.rows)
-        output.write_json(self.out / "summary.json", summary)
-        output.write_json(self.out / "manifest.json", self._manifest(status, output.now_iso()))
-        if self.recorder is not None:
-            self.recorder.close()
+        try:
+            output.write_csv(self.out / "diagnostics.csv", self.rows)
+            output.write_json(self.out / "summary.json", summary)
+            output.write_json(self.out / "manifest.json", self._manifest(status, output.now_iso()))
+            if self.recorder is not None:
+                self.recorder.close()
+        except OSError as e:   # nothing more can be written: say why on stderr, exit as failed
+            first = summary["reason"] if status == "failed" else None
+            summary.update(status="failed", reason=first or _write_failure(e, self.last_checkpoint))
+            print(f"ibfsi run: failed: {summary['reason']}", file=sys.stderr)
+            return summary
         try:  # a figure that cannot be drawn must not lose the run
             from .io.quicklook import make_figures
 

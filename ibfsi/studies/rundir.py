@@ -20,6 +20,7 @@ from __future__ import annotations
 import copy
 import json
 import sys
+import uuid
 from pathlib import Path
 
 if sys.version_info >= (3, 11):
@@ -129,12 +130,13 @@ def prepare(sweep: Sweep, out: Path, cases: list[Case], threads: int | None) -> 
     """Write sweep.json and each point's point.json and case.toml; decide what each point needs.
 
     Returns one task per point: ``{"point", "dir", "action", "case_text"}`` with action
-    "skip" (finished), "resume" (interrupted or killed, same case, checkpoint present) or
+    "skip" (finished), "resume" (interrupted, killed or failed, same case, checkpoint present) or
     "run" (from the start).  Raises
     SweepError if DIR holds finished points of a different sweep.
     """
     out = Path(out)
     tasks, clashes = [], []
+    attempt = uuid.uuid4().hex   # names this invocation's attempt (a retry of it resumes)
     for p, case in zip(sweep.points, cases):
         pdir = point_dir(out, p.index)
         status, _, summ = point_status(pdir)
@@ -146,12 +148,14 @@ def prepare(sweep: Sweep, out: Path, cases: list[Case], threads: int | None) -> 
             tasks.append({"point": p, "dir": pdir, "action": "skip", "case_text": None})
             continue
         action = "run"
-        # interrupted (checkpointed on the signal) or killed (no summary; a periodic checkpoint)
-        if status in ("interrupted", "pending") and same and (pdir / "checkpoint.npz").exists():
+        # interrupted (checkpointed on the signal), killed (no summary, or a failure.json that
+        # says so: SIGKILL, out of memory) with a periodic checkpoint: go on from it
+        if status in ("interrupted", "pending", "failed") and same and (pdir / "checkpoint.npz").exists():
             action = "resume"
         if threads is not None:
             case.data["backend"]["threads"] = int(threads)
-        tasks.append({"point": p, "dir": pdir, "action": action, "case_text": case.to_toml()})
+        tasks.append({"point": p, "dir": pdir, "action": action, "case_text": case.to_toml(),
+                      "attempt": attempt})
     if clashes:
         raise SweepError([f"{out} holds a different sweep; use another --out (nothing was changed):"]
                          + clashes[:10] + ([f"... and {len(clashes) - 10} more"] if len(clashes) > 10 else []))

@@ -1,7 +1,11 @@
 """The point runner: one sweep point in its own ``ibfsi run`` process, and stopping those processes.
 
 Every point runs in its own process (Taichi is per process), so a crash or a diverging
-point never takes the others down.
+point never takes the others down.  The ``ibfsi run`` process is asked (Linux
+``PR_SET_PDEATHSIG``) to receive SIGTERM if the worker that started it dies, so it
+checkpoints and stops instead of running on as an orphan; a retry of the same attempt
+(a Dask worker lost mid-point: the scheduler runs the task again) finds the
+``attempt.json`` it left and resumes from the checkpoint instead of starting over.
 """
 
 from __future__ import annotations
@@ -87,7 +91,11 @@ def _failure(pdir: Path, rc: int | None, text: str) -> str:
     """The error of a run that left no usable summary; recorded in failure.json."""
     why = _error_tail(text)
     if rc is not None and rc < 0:
-        why = f"killed by signal {-rc}" + (f": {why}" if why else "")
+        try:
+            name = signal.Signals(-rc).name
+        except ValueError:
+            name = "?"
+        why = f"killed by signal {name} ({-rc})" + (f": {why}" if why else "")
     error = why or f"exit code {rc}"
     if rc is not None:
         error = f"exit code {rc}: {error}" if not error.startswith("exit code") else error
@@ -103,7 +111,8 @@ def run_point(task: dict) -> dict:
 
     ``task``: ``dir`` (the point directory), ``case_text`` (the resolved case; None to use the
     case.toml already there), ``action`` ("run" or "resume"), ``threads`` (None: a fair share of
-    this machine's cores), ``index``.  Importable by dask workers; it writes only inside
+    this machine's cores), ``index``, ``attempt`` (optional token: a second call with the same
+    token, i.e. a retry after a lost worker, resumes from the checkpoint the first one left).  Importable by dask workers; it writes only inside
     ``dir``.  Returns ``{"index", "status", "error", "rc", "summary", "wall_seconds"}``;
     never raises for a failing run.
     """
@@ -111,11 +120,17 @@ def run_point(task: dict) -> dict:
     pdir.mkdir(parents=True, exist_ok=True)
     (pdir / "failure.json").unlink(missing_ok=True)
     resume = task.get("action") == "resume"
+    token = task.get("attempt")
+    marker = pdir / "attempt.json"
+    if token and not resume and (pdir / "checkpoint.npz").exists() and marker.exists():
+        resume = output.read_json(marker).get("attempt") == token   # a retry of this attempt
+    if token:
+        output.write_json(marker, {"attempt": token})
     if task.get("case_text") is not None and not resume:
         output.atomic_write_text(pdir / "case.toml", task["case_text"])
     threads = _threads_of(task)
     cmd = _command(pdir, resume, threads)
-    env = dict(os.environ)
+    env = dict(os.environ, IBFSI_PARENT_PID=str(os.getpid()))   # die with this process (cli.py)
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         env.setdefault(var, str(threads))
     t0 = time.perf_counter()
@@ -126,7 +141,7 @@ def run_point(task: dict) -> dict:
     except OSError:
         pass
     summ = read_summary(pdir)
-    if rc in (0, 2, 130) and summ is not None:
+    if rc in (0, 2, 5, 130) and summ is not None:
         status = summ.get("status", "unknown")
         error = "" if status == DONE else (summ.get("reason") or f"status {status}")
     else:

@@ -1,5 +1,17 @@
 """``ibfsi sweep --emit slurm``: a sweep directory plus DIR/sweep.slurm, a Slurm job array
-with one task per point (collected afterwards by ``ibfsi gather``)."""
+with one task per point (collected afterwards by ``ibfsi gather``).
+
+A task cut short must not lose its work.  The script
+
+* asks Slurm for SIGTERM ``[slurm] signal_seconds`` (default 120 s) before the time
+  limit (``#SBATCH --signal=B:TERM@120``) and ``exec``s ``ibfsi run``, so the run itself
+  receives it, writes its checkpoint and exits as interrupted (status 130);
+* is requeued after a preemption or a node failure (``#SBATCH --requeue``; set
+  ``[slurm] requeue = false`` where the site forbids it);
+* resumes a point that has a checkpoint (``ibfsi run --resume``) and starts one that
+  has none (``--overwrite``: only a partial run without a checkpoint is thrown away);
+  a completed point is skipped.
+"""
 
 from __future__ import annotations
 
@@ -28,6 +40,9 @@ def slurm_script(sweep: Sweep, out: Path, n: int, threads: int | None = None) ->
     for key, opt in (("partition", "partition"), ("account", "account"), ("time", "time"), ("mem", "mem")):
         if key in s:
             lines.append(f"#SBATCH --{opt}={s[key]}")
+    lines.append(f"#SBATCH --signal=B:TERM@{int(s.get('signal_seconds', 120))}")
+    if s.get("requeue", True):
+        lines.append("#SBATCH --requeue")
     for extra in s.get("extra", []):
         lines.append(f"#SBATCH {extra}")
     lines += ["", "set -eu"]
@@ -37,8 +52,13 @@ def slurm_script(sweep: Sweep, out: Path, n: int, threads: int | None = None) ->
               'if grep -qs \'"status": "completed"\' "$P/summary.json"; then',
               '    echo "point $SLURM_ARRAY_TASK_ID already completed"; exit 0',
               "fi",
-              'ibfsi run "$DIR/points/$(printf %04d $SLURM_ARRAY_TASK_ID)/case.toml" --out "$P" '
-              "--overwrite --quiet --threads ${SLURM_CPUS_PER_TASK:-" + str(cpus) + "}",
+              'T="--quiet --threads ${SLURM_CPUS_PER_TASK:-' + str(cpus) + '}"',
+              'if [ -f "$P/checkpoint.npz" ]; then',
+              '    echo "point $SLURM_ARRAY_TASK_ID: resuming from its checkpoint"',
+              '    exec ibfsi run --resume "$P" $T',
+              "fi",
+              'exec ibfsi run "$DIR/points/$(printf %04d $SLURM_ARRAY_TASK_ID)/case.toml" --out "$P" '
+              "--overwrite $T",
               ""]
     return "\n".join(lines)
 

@@ -50,7 +50,7 @@ CLUSTER_KEYS = ("kind", "cores", "memory", "walltime", "jobs", "processes", "que
                 "job_extra_directives", "job_script_prologue", "worker_extra_args",
                 "local_directory", "log_directory", "interface", "python")
 SLURM_KEYS = ("partition", "account", "time", "mem", "cpus_per_task", "max_parallel",
-              "setup", "extra", "job_name")
+              "setup", "extra", "job_name", "signal_seconds", "requeue")
 CLUSTER_KINDS = ("slurm", "pbs")
 
 
@@ -345,7 +345,9 @@ def _parse_slurm(doc: dict, src: str, errs: list) -> dict:
         if k not in SLURM_KEYS:
             errs.append(f"{src}: [slurm] {k}: unknown key{_suggest(k, SLURM_KEYS)}; "
                         f"keys are: {', '.join(SLURM_KEYS)}")
-    for k in ("cpus_per_task", "max_parallel"):
+    if "requeue" in slurm and not isinstance(slurm["requeue"], bool):
+        errs.append(f"{src}: [slurm] requeue: expected true or false, got {slurm['requeue']!r}")
+    for k in ("cpus_per_task", "max_parallel", "signal_seconds"):
         if k in slurm and not _positive_int(slurm[k]):
             errs.append(f"{src}: [slurm] {k}: expected a positive integer, got {slurm[k]!r}")
     for k in ("setup", "extra"):
