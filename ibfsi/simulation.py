@@ -8,7 +8,7 @@
     summary.json      status ("completed" | "diverged" | "interrupted" | "running"), metrics
     checkpoint.npz    complete state (fluid, solid, clock, probes, diagnostics so far)
     mesh/body.pvd     solid mesh series (VTU files), when output.mesh_every > 0
-    recording.rrd     rerun recording, when output.rerun = true
+    recording.rrd     rerun recording (output.rerun, on by default; ``rerun recording.rrd``)
     snapshots/        plane vorticity and the body at seven evenly spaced times
     figures/          quick-look figures (``ibfsi.io.quicklook``), also ``ibfsi plot RUN``
 
@@ -71,6 +71,9 @@ class Simulation:
         from .stability import check_time_step
 
         check_time_step(case)  # before the run directory is touched
+        from .memory import check as check_memory
+
+        check_memory(case)     # before anything is allocated
         from .io.mesh_check import check_case_mesh
 
         for w in check_case_mesh(case):  # a bad user mesh: CaseError before Taichi or the run dir
@@ -98,8 +101,9 @@ class Simulation:
             else sched.WallTimeInterval(out.checkpoint_wall_every),
             "snapshots": sched.AtSteps(int(round(k * n / (N_SNAPSHOTS - 1))) for k in range(N_SNAPSHOTS)),
         }
-        self.schedules["rerun"] = sched.interval(out.rerun_every or out.mesh_every or out.diagnostics_every,
-                                                 dt, self.schedules["diagnostics"])
+        from .io.rerun_log import FRAMES
+
+        self.schedules["rerun"] = sched.interval(out.rerun_every or out.mesh_every or t.t_end / FRAMES, dt)
         self.sampling = [(p, sched.IterationInterval(p.sample_every)) for p in self.probes if p.sample_every]
         self.need_pressure = any(PRESSURE in p.needs for p in self.probes)
         self.progress = out.progress if progress is None else progress
@@ -254,7 +258,7 @@ class Simulation:
         m, k, S = self.model, self.model.steps, self.schedules
         due = {name: force or S[name].due(k, m.t) for name in ("diagnostics", "mesh", "rerun")}
         due["mesh"] = due["mesh"] and self.mesh_series is not None
-        due["rerun"] = due["rerun"] and self.recorder is not None
+        due["rerun"] = due["rerun"] and self.recorder is not None and self.recorder.last_t != m.t
         due["snapshots"] = S["snapshots"].due(k, m.t)
         if not any(due.values()):
             return

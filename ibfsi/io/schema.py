@@ -30,6 +30,8 @@ BASE: dict[str, dict[str, Key]] = {
         "threads": Key("int", 0, "CPU threads for Taichi and the FFT (0 = all cores)", min=0),
         "fft": Key("str", "auto", "FFT library: auto (ducc0 when installed, else scipy), ducc0, scipy",
                    choices=backend.FFT_LIBRARIES),
+        "memory_limit_gb": Key("float", None, "refuse a run whose estimated peak memory exceeds this "
+                               "(default: the machine's available memory; 0 = no check)", unit="GB", min=0),
     },
     "grid": {
         "cells": Key("ints", REQUIRED, "cells per axis (2 or 3 entries)", length=(2, 3), min=4),
@@ -50,8 +52,8 @@ BASE: dict[str, dict[str, Key]] = {
         "mesh_every": Key("float", 0.0, "interval of solid mesh VTU files (0 = off)", unit="s", min=0),
         "checkpoint_every": Key("float", 0.0, "interval of checkpoints in simulated time (0 = only at the end)", unit="s", min=0),
         "checkpoint_wall_every": Key("float", 0.0, "interval of checkpoints in wall-clock time (0 = off), e.g. 1800 on a batch system", unit="s", min=0),
-        "rerun": Key("bool", False, "write a rerun recording (recording.rrd)"),
-        "rerun_every": Key("float", None, "interval of rerun frames (default: mesh_every or diagnostics_every)", unit="s", gt=0),
+        "rerun": Key("bool", True, "write a rerun recording (recording.rrd; open with: rerun recording.rrd)"),
+        "rerun_every": Key("float", None, "interval of rerun frames (default: mesh_every, else t_end/100)", unit="s", gt=0),
         "progress": Key("bool", True, "show a progress bar"),
     },
     "body": {

@@ -1,0 +1,132 @@
+"""Peak memory of a run, estimated before anything is allocated.
+
+The estimate counts the arrays the solver allocates (read off the code, not fitted),
+in units of one real field of the grid, ``N = prod(cells)`` values of ``r`` bytes
+(8 in f64, 4 in f32), with ``d`` the dimension:
+
+* fluid state: ``u``, ``n_old`` (d each) and ``p`` (1): 2d + 1;
+* the Navier-Stokes step: right-hand side ``s`` (d), its Fourier coefficients (d
+  half-spectrum complex arrays, the same bytes as d real fields), the start-up
+  midpoint velocity (d), the divergence (1), the Laplacian symbol and its inverse
+  and the pressure coefficients (2 together); the ghost-padded Taichi copies of
+  the velocity for the QUICK/Laplacian stencil, ``U`` and the start-up ``V`` (d each,
+  on the padded grid ``prod(n_i + 4)``);
+* transients of one step: the FFT library's output of the inverse transform (d) and,
+  with a body, the spread force density (d) and the coupling's force field (d);
+  without a body the zero force field (d);
+* at output times, the turn-plane vorticity: cell-centred velocity (d) and the
+  differences that form it (4 in 3D, 2 in 2D), freed after the output;
+* the immersed body: per node positions, reference positions, velocity, force,
+  midpoint position and velocity, interpolation scratch (7 d reals); per element
+  the shape-function gradients ((d+1) d), deformation gradient and stress (2 d^2),
+  fibre direction (d) and tension, J, volume (3); per transfer point position,
+  force, sort keys (2 d reals + 2 int32); node counts come from the mesh spacing
+  (default h/2: about ``V_solid / (h/2)^d`` nodes, ``d!`` x as many elements);
+* the process itself before the first array: Python, NumPy, SciPy, Taichi and its
+  LLVM runtime (``PROCESS_BASELINE``, measured by ``benchmarks/memory.py``).
+
+``check(case)`` refuses a run whose estimate exceeds the memory the machine has
+available (``MemAvailable`` of /proc/meminfo) or ``backend.memory_limit_gb``, with
+both numbers; ``backend.memory_limit_gb = 0`` turns the check off (a batch system
+that knows better).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+GB = 1024 ** 3
+PROCESS_BASELINE = 0.20 * GB   # Python + NumPy + SciPy + Taichi 1.7 (CPU): 0.199 GB measured, benchmarks/memory.py
+
+
+def field_counts(dim: int, has_body: bool) -> dict[str, float]:
+    """Real fields of the grid (N values each) per part, as listed in the module docstring."""
+    d = dim
+    out = {"fluid state": 2 * d + 1,
+           "step work arrays": d + d + d + 1 + 2,
+           "FFT output": d,
+           "force fields": 2 * d if has_body else d,
+           "output vorticity": d + (4 if d == 3 else 2)}
+    return out
+
+
+def padded_fields(dim: int) -> int:
+    return 2 * dim   # U and V on the ghost-padded grid
+
+
+def solid_bytes(case, r: int) -> float:
+    """Bytes of the body's arrays (0 without a body)."""
+    if not case.has_body:
+        return 0.0
+    d = case.dim
+    h = case.body.mesh_spacing or 0.5 * min(L / n for L, n in zip(case.grid.length, case.grid.cells))
+    vol = _solid_volume(case)
+    nodes = vol / h ** d * 1.5 + 100             # structured simplex meshes: ~1.5 nodes per h^d
+    elements = nodes * math.factorial(d)
+    points = nodes * (2.0 if case.body.transfer == "quadrature" else 1.0)
+    per_node = 7 * d * r
+    per_element = ((d + 1) * d + 2 * d * d + d + 3) * r + (d + 1) * 4
+    per_point = 2 * d * r + 8
+    return nodes * per_node + elements * per_element + points * per_point
+
+
+def _solid_volume(case) -> float:
+    """An upper bound of the solid's volume (area in 2D) from the shape's extent."""
+    from .catalog import BODY_SHAPES
+
+    b = case.body
+    entry = BODY_SHAPES[b.shape]
+    if entry.axis_extents is not None and b.semi_axes:
+        return math.prod(2 * e for e in entry.axis_extents(b))
+    r = entry.extent(b) if entry.extent is not None else None
+    if r is None:   # a mesh file: its bounding box
+        return math.prod(case.grid.length) * 0.1
+    return (2 * r) ** case.dim
+
+
+def estimate(case) -> dict:
+    """{part: bytes} and "total" for the peak of a run of ``case``."""
+    r = 4 if case.backend.precision == "f32" else 8
+    cells = list(case.grid.cells)
+    n = math.prod(cells)
+    n_pad = math.prod(c + 4 for c in cells)
+    d = len(cells)
+    parts = {k: v * n * r for k, v in field_counts(d, case.has_body).items()}
+    parts["stencil ghost copies"] = padded_fields(d) * n_pad * 8   # Taichi fields are f64 on CPU
+    parts["solid"] = solid_bytes(case, r)
+    parts["process baseline"] = PROCESS_BASELINE
+    parts["total"] = sum(parts.values())
+    return parts
+
+
+def available_bytes() -> float | None:
+    """``MemAvailable`` of /proc/meminfo (None where unknown)."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check(case) -> None:
+    """Raise CaseError when the estimated peak exceeds the available memory (see module doc)."""
+    from .io.case import CaseError
+
+    limit_gb = case.backend.memory_limit_gb
+    if limit_gb == 0:
+        return
+    limit = limit_gb * GB if limit_gb is not None else available_bytes()
+    if limit is None:
+        return
+    est = estimate(case)
+    if est["total"] > limit:
+        top = sorted(((v, k) for k, v in est.items() if k != "total"), reverse=True)[:3]
+        parts = ", ".join(f"{k} {v / GB:.2f} GB" for v, k in top)
+        where = f"backend.memory_limit_gb = {limit_gb:g}" if limit_gb is not None else "MemAvailable"
+        raise CaseError([f"{case.source}: [grid] cells: the run needs about {est['total'] / GB:.2f} GB "
+                         f"({parts}) but {limit / GB:.2f} GB is available ({where}); use a coarser "
+                         "grid, f32, or set backend.memory_limit_gb (0 = no check) if the batch "
+                         "system grants more"])
