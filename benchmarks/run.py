@@ -110,7 +110,6 @@ def ib_part(grid_cells, bell_h_list, repeats=3):
     from ibfsi.grid import Grid
     from ibfsi.solid.fem import ElasticForces
     from ibfsi.solid.materials import NeoHookean
-    from ibfsi.solid.mesh import SolidMesh
 
     backend.init("cpu", "f64")
     L = 0.16
@@ -119,11 +118,10 @@ def ib_part(grid_cells, bell_h_list, repeats=3):
     rows = []
     for h in bell_h_list:
         if d == 3:
-            geo = bell.bell_3d(h=h, center=(L / 2, L / 2, L / 2 - 0.006))
+            mesh = bell.bell_3d(h=h, center=(L / 2, L / 2, L / 2 - 0.006))
         else:
-            geo = section.bell_section(h=h, center=(L / 2, L / 2))
-        mesh = SolidMesh(geo.points, geo.cells)
-        forces = ElasticForces(mesh, NeoHookean(100.0, 200.0), geo.fibres)
+            mesh = section.bell_section(h=h, center=(L / 2, L / 2))
+        forces = ElasticForces(mesh, NeoHookean(100.0, 200.0), mesh.body_data.fibres)
         tp = TransferPoints(g, mesh.points, mesh.cells, mode="nodal", volumes=mesh.volumes)
         x = mesh.points.copy()
         F = forces.zeros()

@@ -210,17 +210,17 @@ class Activation:
         t_on = self.onset(theta)
         return self.t_max * self.level(t, t_on) * np.asarray(muscle_mask, dtype=bool)
 
-    def bind(self, geometry) -> "BoundActivation":
-        """Precompute onsets for a body (a :class:`~ibfsi.bodies.geometry.BodyGeometry`).
-        On the 2D bell section (``geometry.info['kind'] == 'bell_section'``) the
-        pacemaker must sit on a margin (0 or pi)."""
-        if (geometry.info or {}).get("kind") == "bell_section" and self.pattern != "uniform":
+    def bind(self, body) -> "BoundActivation":
+        """Precompute onsets for a body's :class:`~ibfsi.bodies.geometry.BodyData` (its
+        ``theta`` and ``muscle``; a mesh's ``body_data``).  On the 2D bell section
+        (``body.kind == "bell_section"``) the pacemaker must sit on a margin (0 or pi)."""
+        if body.kind == "bell_section" and self.pattern != "uniform":
             p = abs(float(wrap_angle(self.pacemaker_angle)))
             if min(p, abs(p - pi)) > 1e-9:
                 raise ValueError("activation.pacemaker_angle: on the 2D bell section it must be 0 or pi "
                                  f"(a margin), got {self.pacemaker_angle:g}")
-        t_on = self.onset(geometry.theta)
-        return BoundActivation(self, t_on, np.asarray(geometry.muscle, dtype=bool))
+        t_on = self.onset(body.theta)
+        return BoundActivation(self, t_on, np.asarray(body.muscle, dtype=bool))
 
 
 @dataclass(frozen=True)

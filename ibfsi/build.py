@@ -5,7 +5,7 @@ a case; every constructor it calls takes explicit arguments:
 
 * :func:`build_model`: the grid, the Navier-Stokes solver, the initial velocity
   (``fluid.initial`` registry), and the immersed body;
-* :func:`build_body`: mesh and fibres (``body.shape`` registry), the neo-Hookean
+* :func:`build_body`: the mesh with its fibres (``body.shape`` registry), the neo-Hookean
   material (Lame lambda from :func:`ibfsi.solid.moduli.lame_lambda`), the activation
   (``activation.pattern`` registry), the transfer points;
 * :func:`make_probes`: the probes (``PROBES`` registry) of this case.
@@ -24,6 +24,7 @@ from .catalog import BODY_SHAPES, INITIAL_FIELDS, PROBES
 from .grid import Grid
 from .probe import ALWAYS, OF_SHAPE, WITH_BODY, Probe
 from .solid.materials import NeoHookean
+from .solid.mesh import SolidMesh
 from .solid.moduli import lame_lambda
 
 
@@ -43,8 +44,8 @@ def body_center(case) -> np.ndarray:
     return c
 
 
-def build_geometry(case, grid):
-    """(mesh, geometry or None, fibres or None) of the case's body."""
+def build_mesh(case, grid) -> SolidMesh:
+    """The case's body mesh; for a fibred shape with its ``body_data`` (fibres, muscle, ...)."""
     b = case.body
     if b.mesh_file is not None:
         b = dataclasses.replace(b, mesh_file=str(case.base_dir / b.mesh_file))
@@ -52,16 +53,16 @@ def build_geometry(case, grid):
     # leak (IBAMR's rule of thumb); coarser meshes switch to quadrature points (body.transfer)
     h = b.mesh_spacing or 0.5 * min(grid.h)
     try:
-        mesh, geo, fibres = BODY_SHAPES[b.shape].build(b, body_center(case), h)
+        mesh = BODY_SHAPES[b.shape].build(b, body_center(case), h)
     except ValueError as e:
         if b.shape != "mesh":
             raise
         from .io.case import CaseError
 
         raise CaseError([f"{case.source}: [body] mesh_file: {e}"]) from None
-    if geo is not None and case.activation.muscle == "all":
-        geo.muscle = np.ones(len(geo.cells), dtype=bool)
-    return mesh, geo, fibres
+    if mesh.body_data is not None and case.activation.muscle == "all":
+        mesh.body_data = dataclasses.replace(mesh.body_data, muscle=np.ones(mesh.n_elements, dtype=bool))
+    return mesh
 
 
 def build_activation(case) -> Activation | None:
@@ -88,7 +89,7 @@ def transfer_mode(case, grid) -> str:
 
 
 def build_body(case, grid) -> ImmersedBody:
-    mesh, geo, fibres = build_geometry(case, grid)
+    mesh = build_mesh(case, grid)
     b = case.body
     x0 = None
     if b.initial_stretch is not None:
@@ -96,9 +97,9 @@ def build_body(case, grid) -> ImmersedBody:
         x0 = c + (mesh.points - c) * np.asarray(b.initial_stretch)
     m = case.material
     material = NeoHookean(m.shear_modulus, lame_lambda(m.shear_modulus, m.bulk_modulus))
-    return ImmersedBody(mesh, material, grid, fibres=fibres, activation=build_activation(case),
+    return ImmersedBody(mesh, material, grid, activation=build_activation(case),
                         x0=x0, kernel=b.kernel, transfer=transfer_mode(case, grid),
-                        point_density=b.point_density, geometry=geo, name=b.shape)
+                        point_density=b.point_density, name=b.shape)
 
 
 def initial_velocity(case, grid) -> np.ndarray:

@@ -47,8 +47,8 @@ from math import ceil, pi
 import numpy as np
 from scipy import integrate, optimize, special
 
-from .geometry import (BodyGeometry, azimuth, e_theta, edge_lengths, element_centroids,
-                       orient_positive, simplex_volumes, split_prisms)
+from ..solid.mesh import SolidMesh, edge_lengths, orient_positive
+from .geometry import BodyData, azimuth, e_theta, split_prisms
 
 DEFAULT_RADIUS = 0.02
 HEIGHT_RATIO = 0.6            # H / R, our choice
@@ -217,7 +217,7 @@ def resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fra
 def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
             apex_thickness: float | None = None, margin_thickness: float | None = None,
             muscle_fraction: float = MUSCLE_FRACTION, h: float | None = None,
-            center=(0.0, 0.0, 0.0), max_edge_ratio: float = 1.5) -> BodyGeometry:
+            center=(0.0, 0.0, 0.0), max_edge_ratio: float = 1.5) -> SolidMesh:
     """Tetrahedral mesh of the 3D bell, axis along +z (margin toward apex).
 
     Parameters default to ``height = 0.6 R``, ``apex_thickness = 0.25 R``,
@@ -232,42 +232,35 @@ def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
     would reach ``sqrt(3) h``, so the in-surface spacing is tightened (in 5 %
     steps) until every edge is <= ``max_edge_ratio * h``.
 
-    Returns a :class:`BodyGeometry` with ``theta = atan2(y, x)`` of each
-    element centroid about the axis, ``fibres = e_theta``, ``margin_nodes`` =
-    the mid-thickness margin ring (``xi = 1/2``, radius ``R - t_m/2``,
-    ``z = 0``; ``"all"``: every margin node, all layers), ``apex`` = the outer
-    apex node, and ``element_data`` with ``sigma`` and ``xi`` of each element
+    Returns a :class:`~ibfsi.solid.mesh.SolidMesh` whose ``body_data``
+    (:class:`~ibfsi.bodies.geometry.BodyData`, ``kind = "bell_3d"``) has
+    ``theta = atan2(y, x)`` of each element centroid about the axis,
+    ``fibres = e_theta``, ``margin_nodes`` = the mid-thickness margin ring
+    (``xi = 1/2``, radius ``R - t_m/2``, ``z = 0``; ``"all"``: every margin
+    node, all layers), ``apex`` = the outer apex node, ``axis = (0, 0, 1)``,
+    ``n_layers`` and ``element_data`` with ``sigma`` and ``xi`` of each element
     (mean over its vertices).
     """
     prof, h = resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction,
                               h, 16, "bell_3d")
-    R, height = prof.radius, prof.height
-    apex_thickness, margin_thickness = prof.apex_thickness, prof.margin_thickness
     center = np.asarray(center, dtype=float)
     if center.shape != (3,):
         raise ValueError("bell_3d: center must have 3 entries")
-    n_layers = _layers(apex_thickness, h)
+    n_layers = _layers(prof.apex_thickness, h)
 
     h_surf = h
     for _ in range(20):
-        geom = _bell_mesh(prof, h_surf, n_layers, muscle_fraction, center)
-        if geom.info["max_edge"] <= max_edge_ratio * h:
-            break
+        points, tets, data = _bell_mesh(prof, h_surf, n_layers, muscle_fraction, center)
+        if edge_lengths(points, tets).max() <= max_edge_ratio * h:
+            return SolidMesh(points, tets, body_data=data)
         h_surf *= 0.95
-    else:
-        raise RuntimeError("bell_3d: could not meet max_edge_ratio")
-    geom.info.update({
-        "kind": "bell_3d", "radius": R, "height": height, "apex_thickness": apex_thickness,
-        "margin_thickness": margin_thickness, "muscle_fraction": muscle_fraction,
-        "h": h, "h_surface": h_surf, "center": tuple(float(c) for c in center), "arc_length": prof.arc_length,
-        "margin_thickness_over_h": margin_thickness / h,
-    })
-    return geom
+    raise RuntimeError("bell_3d: could not meet max_edge_ratio")
 
 
 def _bell_mesh(prof: BellProfile, h: float, n_layers: int, muscle_fraction: float,
-               center: np.ndarray) -> BodyGeometry:
-    """The bell mesh for in-surface spacing h and a given layer count."""
+               center: np.ndarray) -> tuple[np.ndarray, np.ndarray, BodyData]:
+    """(points, positively oriented tets, body data) of the bell for in-surface spacing h and a
+    given layer count."""
     sig = _meridional_nodes(prof, h, muscle_fraction, n_layers)
     n_rings = len(sig) - 1                                  # rings 1..n_rings (0 = apex)
     rho_outer = prof.point(sig, 0.0)[:, 0]
@@ -318,7 +311,7 @@ def _bell_mesh(prof: BellProfile, h: float, n_layers: int, muscle_fraction: floa
         in_band = np.zeros(tets.shape[0], dtype=bool)
     muscle = in_band & (layer_t >= n_layers // 2)
 
-    cent = element_centroids(points, tets)
+    cent = points[tets].mean(axis=1)
     theta = azimuth(cent, center[:2])
     fibres = e_theta(theta, 3)
     node_sigma = np.tile(surf_sigma, n_layers + 1)
@@ -334,19 +327,10 @@ def _bell_mesh(prof: BellProfile, h: float, n_layers: int, muscle_fraction: floa
         "thetapi": int(margin_ids[nK // 2]),
         "all": (np.arange(n_layers + 1)[:, None] * n_surf + margin_ring[None, :]).ravel(),
     }
-    vol = simplex_volumes(points, tets)
-    edges = edge_lengths(points, tets)
-    info = {
-        "n_nodes": points.shape[0], "n_elements": tets.shape[0],
-        "n_layers": n_layers, "n_rings": n_rings, "ring_counts": counts.tolist(),
-        "ring_sigma": sig.tolist(),
-        "volume": float(vol.sum()), "muscle_volume": float(vol[muscle].sum()),
-        "min_edge": float(edges.min()), "max_edge": float(edges.max()),
-    }
-    return BodyGeometry(points=points, cells=tets, fibres=fibres, muscle=muscle, theta=theta,
-                        margin_nodes=margin, axis=np.array([0.0, 0.0, 1.0]), apex=0, info=info,
-                        element_data={"sigma": node_sigma[tets].mean(axis=1),
-                                      "xi": node_xi[tets].mean(axis=1)})
+    data = BodyData(kind="bell_3d", fibres=fibres, muscle=muscle, theta=theta, margin_nodes=margin,
+                    axis=np.array([0.0, 0.0, 1.0]), apex=0, n_layers=n_layers,
+                    element_data={"sigma": node_sigma[tets].mean(axis=1), "xi": node_xi[tets].mean(axis=1)})
+    return points, tets, data
 
 
 # --------------------------------------------------------------------------------------

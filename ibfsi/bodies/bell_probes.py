@@ -103,12 +103,12 @@ class BellProbe(MarginExtremes):
                  circulation_radius: float, circulation_exclusion: float, kernel_support: float,
                  circulation_delay: float):
         b = model.body
-        geo = b.geometry
-        mn = geo.margin_nodes
+        data = b.body_data
+        mn = data.margin_nodes
         self.grid = model.grid
         self.r = radius
         w = b.mesh.node_volumes / b.mesh.node_volumes.sum()
-        self.frame = bm.BellFrame(b.x.astype(np.float64), w, geo.apex, mn["index"], mn["angle"],
+        self.frame = bm.BellFrame(b.x.astype(np.float64), w, data.apex, mn["index"], mn["angle"],
                                   pacemaker_angle, self.r)
         self._init_extremes(probe_every)
         self.circ_radius = circulation_radius * self.r
@@ -188,7 +188,7 @@ class RingProbe(MarginExtremes):
 
     def __init__(self, model, *, radius: float, pacemaker_angle: float, probe_every: int):
         b = model.body
-        mn = b.geometry.margin_nodes
+        mn = b.body_data.margin_nodes
         self.r = radius
         self.w = b.mesh.node_volumes / b.mesh.node_volumes.sum()
         theta_p = pacemaker_angle
@@ -221,7 +221,7 @@ class WaveSpeedProbe(Probe):
     def __init__(self, model, *, radius: float, pacemaker_angle: float, probe_every: int,
                  arrival_threshold: float, sector_fraction: float, shear_modulus: float, density: float):
         b = model.body
-        mn = b.geometry.margin_nodes
+        mn = b.body_data.margin_nodes
         idx = np.asarray(mn["index"], dtype=int)
         ang = np.asarray(mn["angle"], dtype=float)
         self.theta_p = pacemaker_angle

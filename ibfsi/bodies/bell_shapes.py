@@ -5,7 +5,6 @@
 from __future__ import annotations
 
 from ..keys import Key
-from ..solid.mesh import SolidMesh
 from . import bell, section
 from .registry import BODY_SHAPES, BodyShape
 
@@ -47,24 +46,19 @@ def _bell_kw(b, h):
     return kw
 
 
-def _as_body(geo):
-    return SolidMesh(geo.points, geo.cells), geo, geo.fibres
-
-
 BODY_SHAPES.register(BodyShape(
     name="ring", dim=2, doc="the margin ring seen from above (the reduced 2D resonance mode)",
     keys={"radius": RADIUS, "thickness": THICKNESS}, required=("radius", "thickness"),
-    build=lambda b, c, h: _as_body(section.ring(radius=b.radius, thickness=b.thickness, h=h,
-                                                center=tuple(c))),
+    build=lambda b, c, h: section.ring(radius=b.radius, thickness=b.thickness, h=h, center=tuple(c)),
     extent=lambda b: None if b.radius is None or b.thickness is None else b.radius + b.thickness / 2,
     fibres=True, probes=("ring", "wave_speed")))
 BODY_SHAPES.register(BodyShape(
     name="bell_section", dim=2, doc="the bell's axial cross-section (2D, forward swimming)",
     keys=BELL_KEYS, required=("radius",), height=bell_height, extent=lambda b: b.radius,
-    build=lambda b, c, h: _as_body(section.bell_section(center=tuple(c), **_bell_kw(b, h))),
+    build=lambda b, c, h: section.bell_section(center=tuple(c), **_bell_kw(b, h)),
     fibres=True, azimuthal=False, probes=("bell",), check=_bell_check))
 BODY_SHAPES.register(BodyShape(
     name="bell", dim=3, doc="the 3D jellyfish bell (Hoover et al. 2021)",
     keys=BELL_KEYS, required=("radius",), height=bell_height, extent=lambda b: b.radius,
-    build=lambda b, c, h: _as_body(bell.bell_3d(center=tuple(c), **_bell_kw(b, h))),
+    build=lambda b, c, h: bell.bell_3d(center=tuple(c), **_bell_kw(b, h)),
     fibres=True, probes=("bell", "wave_speed"), check=_bell_check))

@@ -3,7 +3,9 @@
 State: nodal positions ``x`` (n_nodes, d).  The solid is neutrally buoyant (no
 mass of its own): its nodal elastic forces ``F = -dE/dx`` (``solid.fem``) are
 spread to the fluid, and its nodes move with the interpolated fluid velocity
-(Boffi, Gastaldi, Heltai & Peskin 2008; Griffith & Luo 2017).
+(Boffi, Gastaldi, Heltai & Peskin 2008; Griffith & Luo 2017).  The fibres of the
+active stress, the muscle mask and the activation azimuth come with the mesh
+(``mesh.body_data``, :class:`ibfsi.bodies.geometry.BodyData`; None: a passive body).
 """
 
 from __future__ import annotations
@@ -16,18 +18,19 @@ from ..solid.mesh import SolidMesh
 
 
 class ImmersedBody:
-    def __init__(self, mesh: SolidMesh, material, grid, *, fibres=None, activation=None,
-                 x0=None, kernel="ib4", transfer="auto", point_density=2.0, geometry=None,
-                 name="body"):
+    def __init__(self, mesh: SolidMesh, material, grid, *, activation=None,
+                 x0=None, kernel="ib4", transfer="auto", point_density=2.0, name="body"):
         self.name = name
         self.mesh = mesh
         self.grid = grid
-        self.geometry = geometry           # BodyGeometry (bells, rings) or None
+        data = mesh.body_data
+        if activation is not None and data is None:
+            raise ValueError(f"body {name!r}: an activation needs a mesh with fibres (mesh.body_data)")
         self.dtype = backend.real_dtype()
-        self.forces = ElasticForces(mesh, material, fibres)
+        self.forces = ElasticForces(mesh, material, None if data is None else data.fibres)
         self.activation = activation       # ibfsi.activation.Activation or None
         # t -> (n_el,) tension in Pa, with the onsets of this body's elements precomputed
-        self.tension_of_t = activation.bind(geometry) if activation is not None else None
+        self.tension_of_t = activation.bind(data) if activation is not None else None
         self.x = np.ascontiguousarray(mesh.points if x0 is None else x0, dtype=self.dtype).copy()
         self.x_ref = np.asarray(mesh.points, dtype=np.float64)
         self.velocity = np.zeros_like(self.x)
@@ -38,6 +41,12 @@ class ImmersedBody:
 
         self.transfer = TransferPoints(grid, mesh.points, mesh.cells, point_density=point_density,
                                        mode=transfer, volumes=mesh.volumes, kernel=kernel)
+
+    @property
+    def body_data(self):
+        """The mesh's :class:`~ibfsi.bodies.geometry.BodyData` (fibres, muscle, margin nodes,
+        apex, ...), or None for a passive body."""
+        return self.mesh.body_data
 
     # -------------------------------------------------------------- physics
     def tension_at(self, t: float) -> np.ndarray | None:
@@ -73,8 +82,8 @@ class ImmersedBody:
 
     def to_meshio(self):
         cd = {"J": self.forces.J.astype(np.float64), "tension": self.tension.astype(np.float64)}
-        if self.geometry is not None:
-            cd["muscle"] = self.geometry.muscle.astype(np.float64)
+        if self.body_data is not None:
+            cd["muscle"] = self.body_data.muscle.astype(np.float64)
         return self.mesh.to_meshio(self.x.astype(np.float64),
                                    point_data={"velocity": self.velocity.astype(np.float64),
                                                "displacement": (self.x - self.x_ref).astype(np.float64)},

@@ -7,17 +7,16 @@ from __future__ import annotations
 from ..keys import Key
 from ..solid.mesh import SolidMesh
 from .registry import BODY_SHAPES, BodyShape
-from .simple_shapes import hoop_fibres
+from .simple_shapes import with_hoop_fibres
 
 MESH_FILE = Key("str", None, "shape = 'mesh': a meshio-readable file (.msh/.vtu/.xdmf), relative to the case file")
 
 
 def build(b, center, h):
-    mesh = SolidMesh.read(b.mesh_file_path)
+    mesh = SolidMesh.read(b.mesh_file)          # build_mesh resolved it against the case folder
     if mesh.dim != len(center):
         raise ValueError(f"the mesh is {mesh.dim}D, the grid {len(center)}D")
-    geo, fibres = hoop_fibres(mesh, center)
-    return mesh, geo, fibres
+    return with_hoop_fibres(mesh, center)
 
 
 BODY_SHAPES.register(BodyShape(name="mesh", dim=None, doc="a user mesh file", build=build,

@@ -10,19 +10,22 @@ that calls ``BODY_SHAPES.register(BodyShape(...))`` and is imported by
 
 ``build(b, center, h)`` gets the typed ``[body]`` section ``b`` (attribute
 access, see :meth:`ibfsi.io.case.Case.section`), the body centre and the target
-node spacing, and returns ``(mesh, geometry, fibres)``: a
-:class:`ibfsi.solid.mesh.SolidMesh`, and for fibred shapes a
-:class:`ibfsi.bodies.geometry.BodyGeometry` and its ``(n_el, d)`` fibre
-directions (else None, None).
+node spacing, and returns one :class:`ibfsi.solid.mesh.SolidMesh`; a fibred shape's
+mesh carries its :class:`ibfsi.bodies.geometry.BodyData` (fibre directions, muscle,
+activation azimuth, margin nodes, apex) as ``mesh.body_data``, any other's has
+``body_data = None``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from ..keys import Key
 from ..registry import Registry
+
+if TYPE_CHECKING:
+    from ..solid.mesh import SolidMesh
 
 
 @dataclass(frozen=True)
@@ -30,7 +33,7 @@ class BodyShape:
     name: str
     dim: int | None                    # 2, 3, or None (any: a mesh file)
     doc: str
-    build: Callable[[Any, Any, float], tuple]
+    build: Callable[[Any, Any, float], "SolidMesh"]
     keys: dict[str, Key] = field(default_factory=dict)
     required: tuple[str, ...] = ()
     extent: Callable[[Any], float | None] | None = None   # half-extent (radius-like), for the box fit

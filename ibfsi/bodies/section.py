@@ -25,10 +25,10 @@ from math import ceil, pi
 
 import numpy as np
 
+from ..solid.mesh import SolidMesh, orient_positive
 from .bell import (resolve_profile, DEFAULT_RADIUS, MARGIN_THICKNESS_RATIO,
                    MUSCLE_FRACTION, _layers, _meridional_nodes)
-from .geometry import (BodyGeometry, azimuth, e_theta, edge_lengths, element_centroids,
-                       orient_positive, simplex_volumes)
+from .geometry import BodyData, azimuth, e_theta
 
 
 def _quads_to_tris(q: np.ndarray, rising: np.ndarray) -> np.ndarray:
@@ -42,25 +42,25 @@ def _quads_to_tris(q: np.ndarray, rising: np.ndarray) -> np.ndarray:
 def bell_section(radius: float = DEFAULT_RADIUS, height: float | None = None,
                  apex_thickness: float | None = None, margin_thickness: float | None = None,
                  muscle_fraction: float = MUSCLE_FRACTION, h: float | None = None,
-                 center=(0.0, 0.0)) -> BodyGeometry:
+                 center=(0.0, 0.0)) -> SolidMesh:
     """Triangle mesh of the bell's axial cross-section (defaults as :func:`bell_3d`;
     ``h`` defaults to R/32).  ``center`` is the centre of the margin chord.
 
-    Per element: ``theta`` = 0 on the +x half, pi on the -x half;
+    The mesh's ``body_data`` (:class:`~ibfsi.bodies.geometry.BodyData`,
+    ``kind = "bell_section"``), per element: ``theta`` = 0 on the +x half, pi on the -x half;
     ``arc_fraction`` = outer-arc position of the element (mean of its
     vertices), 0 at the +x margin, 1/2 at the apex, 1 at the -x margin;
     ``element_data["sigma"]`` (apex-to-margin fraction on its own half) and
     ``["xi"]`` (0 outer, 1 inner surface).  ``margin_nodes``: the
     mid-thickness nodes of the two margins (angles 0 and pi).  ``apex``: the
-    outer apex node; ``axis = (0, 1)``.
+    outer apex node; ``axis = (0, 1)``; ``mirror``: the node map under
+    ``x -> 2 c_x - x``; ``n_layers``.
     """
     prof, h = resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction,
                               h, 32, "bell_section")
-    R, height = prof.radius, prof.height
-    apex_thickness, margin_thickness = prof.apex_thickness, prof.margin_thickness
     center = np.asarray(center, dtype=float)
 
-    L = _layers(apex_thickness, h)
+    L = _layers(prof.apex_thickness, h)
     sig = _meridional_nodes(prof, h, muscle_fraction, L)      # ascending, apex -> margin
     M = len(sig) - 1
     # arc index i = 0..2M: +x margin (i = 0) -> apex (i = M) -> -x margin (i = 2M)
@@ -108,27 +108,15 @@ def bell_section(radius: float = DEFAULT_RADIUS, height: float | None = None,
     i0, ipi = nid(0, L // 2), nid(2 * M, L // 2)
     margin = {"index": np.array([i0, ipi]), "angle": np.array([0.0, pi]),
               "theta0": int(i0), "thetapi": int(ipi)}
-    area = simplex_volumes(points, tris)
-    edges = edge_lengths(points, tris)
-    info = {
-        "kind": "bell_section", "radius": R, "height": height, "apex_thickness": apex_thickness,
-        "margin_thickness": margin_thickness, "muscle_fraction": muscle_fraction, "h": h,
-        "center": tuple(float(c) for c in center), "arc_length": 2 * prof.arc_length,
-        "n_nodes": points.shape[0], "n_elements": tris.shape[0], "n_layers": L,
-        "n_arc_intervals": 2 * M, "area": float(area.sum()),
-        "muscle_area": float(area[muscle].sum()),
-        "min_edge": float(edges.min()), "max_edge": float(edges.max()),
-        "margin_thickness_over_h": margin_thickness / h,
-        "mirror": nid(2 * M - ii, ll),                         # node map under x -> -x
-    }
-    return BodyGeometry(points=points, cells=tris, fibres=fib, muscle=muscle, theta=theta,
-                        margin_nodes=margin, axis=np.array([0.0, 1.0]), apex=int(nid(M, 0)),
-                        info=info, arc_fraction=arc,
-                        element_data={"sigma": el_sigma, "xi": el_xi})
+    data = BodyData(kind="bell_section", fibres=fib, muscle=muscle, theta=theta, margin_nodes=margin,
+                    axis=np.array([0.0, 1.0]), apex=int(nid(M, 0)), arc_fraction=arc,
+                    element_data={"sigma": el_sigma, "xi": el_xi},
+                    mirror=nid(2 * M - ii, ll), n_layers=L)       # mirror: node map under x -> -x
+    return SolidMesh(points, tris, body_data=data)
 
 
 def ring(radius: float = DEFAULT_RADIUS, thickness: float | None = None, h: float | None = None,
-         muscle_fraction: float = 1.0, center=(0.0, 0.0)) -> BodyGeometry:
+         muscle_fraction: float = 1.0, center=(0.0, 0.0)) -> SolidMesh:
     """Triangle mesh of an annulus ``radius - thickness/2 <= |x - center| <= radius + thickness/2``.
 
     ``n_layers`` (even, >= 2) radial layers and ``n_az`` (multiple of 4)
@@ -138,7 +126,8 @@ def ring(radius: float = DEFAULT_RADIUS, thickness: float | None = None, h: floa
     ``fibres = e_theta``; muscle = elements whose centroid lies in the inner
     ``muscle_fraction`` of the wall (quantised to whole layers; default 1:
     every element).  ``margin_nodes``: the mid-radius circle, with angles.
-    ``axis`` and ``apex`` are None (the bell axis is out of plane).
+    ``axis`` and ``apex`` are None (the bell axis is out of plane).  All these
+    are the mesh's ``body_data`` (``kind = "ring"``).
     """
     R = float(radius)
     T = MARGIN_THICKNESS_RATIO * R if thickness is None else float(thickness)
@@ -165,7 +154,7 @@ def ring(radius: float = DEFAULT_RADIUS, thickness: float | None = None, h: floa
     q_of_t = np.repeat(np.arange(quads.shape[0]), 2)
     tris = orient_positive(points, tris)
 
-    cent = element_centroids(points, tris)
+    cent = points[tris].mean(axis=1)
     theta = azimuth(cent, center)
     fibres = e_theta(theta, 2)
     muscle = (ql[q_of_t] + 0.5) / L <= muscle_fraction + 1e-12
@@ -173,15 +162,6 @@ def ring(radius: float = DEFAULT_RADIUS, thickness: float | None = None, h: floa
     mid = nid(np.arange(n_az), L // 2)
     margin = {"index": mid, "angle": alpha.copy(), "theta0": int(mid[0]),
               "thetapi": int(mid[n_az // 2])}
-    area = simplex_volumes(points, tris)
-    edges = edge_lengths(points, tris)
-    info = {
-        "kind": "ring", "radius": R, "thickness": T, "h": h, "muscle_fraction": muscle_fraction,
-        "center": tuple(float(c) for c in center), "n_nodes": points.shape[0], "n_elements": tris.shape[0],
-        "n_layers": L, "n_azimuth": n_az, "area": float(area.sum()),
-        "min_edge": float(edges.min()), "max_edge": float(edges.max()),
-        "thickness_over_h": T / h,
-    }
-    return BodyGeometry(points=points, cells=tris, fibres=fibres, muscle=muscle, theta=theta,
-                        margin_nodes=margin, axis=None, apex=None, info=info,
-                        element_data={"xi": (ql[q_of_t] + 0.5) / L})
+    data = BodyData(kind="ring", fibres=fibres, muscle=muscle, theta=theta, margin_nodes=margin,
+                    n_layers=L, element_data={"xi": (ql[q_of_t] + 0.5) / L})
+    return SolidMesh(points, tris, body_data=data)

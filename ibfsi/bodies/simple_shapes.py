@@ -9,7 +9,7 @@ import numpy as np
 
 from ..keys import Key
 from ..solid import shapes
-from .geometry import BodyGeometry, azimuth, e_theta, element_centroids
+from .geometry import BodyData, azimuth, e_theta
 from .registry import BODY_SHAPES, BodyShape
 
 RADIUS = Key("float", None, "disk / ball radius", unit="m", gt=0)
@@ -18,15 +18,19 @@ INNER = Key("float", None, "annulus / spherical shell inner radius R_i", unit="m
 OUTER = Key("float", None, "annulus / spherical shell outer radius R_o", unit="m", gt=0)
 
 
-def hoop_fibres(mesh, center):
-    """Geometry with fibres e_theta about the vertical axis through ``center``, all muscle."""
-    cen = element_centroids(mesh.points, mesh.cells)
-    theta = azimuth(cen[:, :2], center[:2])
-    fibres = e_theta(theta, mesh.dim)
-    geo = BodyGeometry(points=mesh.points, cells=mesh.cells, fibres=fibres,
-                       muscle=np.ones(len(mesh.cells), dtype=bool), theta=theta,
-                       margin_nodes={}, axis=None, apex=None, info={})
-    return geo, fibres
+def hoop_fibres(mesh, center) -> BodyData:
+    """Body data (``kind = "hoop"``) of ``mesh``: fibres ``e_theta = (-sin theta, cos theta[, 0])``
+    with ``theta = atan2(y - c_y, x - c_x)`` of each element centroid about the vertical axis
+    through ``center``, every element muscle; no margin, apex or axis."""
+    theta = azimuth(mesh.centroids()[:, :2], center[:2])
+    return BodyData(kind="hoop", fibres=e_theta(theta, mesh.dim), theta=theta,
+                    muscle=np.ones(mesh.n_elements, dtype=bool))
+
+
+def with_hoop_fibres(mesh, center):
+    """``mesh`` with :func:`hoop_fibres` about ``center`` attached as its ``body_data``."""
+    mesh.body_data = hoop_fibres(mesh, center)
+    return mesh
 
 
 def _shell_check(b, err):
@@ -44,19 +48,15 @@ def _stretched(b):
 def _solid(name, dim, mesher, doc, key, radius_of):
     BODY_SHAPES.register(BodyShape(
         name=name, dim=dim, doc=doc, keys={key: {"radius": RADIUS, "semi_axes": SEMI_AXES}[key]},
-        required=(key,), build=lambda b, c, h: (mesher(b, c, h), None, None),
+        required=(key,), build=lambda b, c, h: mesher(b, c, h),
         extent=radius_of, axis_extents=_stretched if key == "semi_axes" else None))
 
 
 def _shell(name, dim, mesher, doc, probes=()):
-    def build(b, c, h):
-        mesh = mesher(b.inner_radius, b.outer_radius, c, h)
-        geo, fibres = hoop_fibres(mesh, c)
-        return mesh, geo, fibres
-
     BODY_SHAPES.register(BodyShape(
         name=name, dim=dim, doc=doc, keys={"inner_radius": INNER, "outer_radius": OUTER},
-        required=("inner_radius", "outer_radius"), build=build, extent=lambda b: b.outer_radius,
+        required=("inner_radius", "outer_radius"),
+        build=lambda b, c, h: with_hoop_fibres(mesher(b.inner_radius, b.outer_radius, c, h), c), extent=lambda b: b.outer_radius,
         fibres=True, check=_shell_check, probes=probes))
 
 

@@ -12,10 +12,20 @@ barycentric shape functions ``N_a`` the reference gradients are the rows of
 ``D_m^{-1}`` (``a = 1..d``) and ``grad N_0 = -sum_{a>0} grad N_a``; the
 reference volume is ``V_e = det(D_m) / d!``.
 
-All elements are stored positively oriented (``det D_m > 0``); the constructor
-swaps nodes 1 and 2 of any element given with the other orientation.
+All elements are stored positively oriented, ``det D_m = det[X_1 - X_0, ...,
+X_d - X_0] > 0``: :func:`orient_positive` is the one orientation rule (it swaps
+the last two nodes of an element given with the other orientation, and refuses
+degenerate elements, ``|det D_m| <= 1e-12 l^d`` with ``l`` the longest edge from
+node 0); the constructor applies it to whatever it is given, and generators
+that want oriented cells before they build the mesh call it themselves.
 Boundary facets (edges in 2D, triangles in 3D) are ordered so that their
 normal (right-hand rule) points out of the body.
+
+The edge helpers :func:`unique_edges` and :func:`edge_lengths` (and the methods
+:meth:`SolidMesh.edges` / :meth:`SolidMesh.edge_lengths` built on them) are the
+package's only ones.  A generated body's per-element data (fibres, muscle mask,
+activation azimuth, landmarks: :class:`ibfsi.bodies.geometry.BodyData`) travels
+with its mesh as :attr:`SolidMesh.body_data`.
 """
 
 from __future__ import annotations
@@ -45,37 +55,71 @@ def simplex_volumes(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
     return np.linalg.det(_edge_matrices(np.asarray(points, dtype=np.float64), cells)) / math.factorial(points.shape[1])
 
 
-class SimplexSizes:
-    """``dim``, ``n_nodes`` and ``n_elements`` of anything with ``points`` (n, d) and
-    ``cells`` (m, d + 1): the mesh and the generators' BodyGeometry."""
+def _orient(points: np.ndarray, cells: np.ndarray, who: str):
+    """The orientation rule, in place on the integer array ``cells``: swap the last two
+    nodes of every element with ``det D_m < 0``.  Returns ``(D_m, det D_m, flipped)`` of the
+    oriented cells; raises ``ValueError`` on degenerate elements (``|det D_m| <= 1e-12 l^d``,
+    ``l`` the longest edge from node 0)."""
+    d = points.shape[1]
+    Dm = _edge_matrices(points, cells)
+    det = np.linalg.det(Dm)
+    longest = np.linalg.norm(Dm, axis=1).max(axis=1)  # longest edge from node 0
+    degenerate = np.abs(det) <= _DEGENERATE_RTOL * np.maximum(longest, 1e-300) ** d
+    if np.any(degenerate):
+        bad = np.flatnonzero(degenerate)
+        raise ValueError(f"{who}: {bad.size} degenerate (zero-volume) element(s), first: {bad[:5].tolist()}")
+    flipped = det < 0
+    if np.any(flipped):
+        cells[flipped, -2], cells[flipped, -1] = cells[flipped, -1].copy(), cells[flipped, -2].copy()
+        Dm[flipped] = Dm[flipped][:, :, list(range(d - 2)) + [d - 1, d - 2]]
+        det[flipped] = -det[flipped]
+    return Dm, det, flipped
 
-    @property
-    def dim(self) -> int:
-        return self.points.shape[1]
 
-    @property
-    def n_nodes(self) -> int:
-        return self.points.shape[0]
-
-    @property
-    def n_elements(self) -> int:
-        return self.cells.shape[0]
+def orient_positive(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Copy of ``cells`` (int64) with every simplex positively oriented, ``det[x1 - x0, ...,
+    xd - x0] > 0``: the last two nodes swapped where it is negative (the rule
+    :class:`SolidMesh` applies on construction).  Raises ``ValueError`` on a degenerate
+    simplex: a generator bug, not something to paper over."""
+    cells = np.array(cells, dtype=np.int64, copy=True)
+    _orient(np.asarray(points, dtype=np.float64), cells, "orient_positive")
+    return cells
 
 
-class SolidMesh(SimplexSizes):
+def unique_edges(cells: np.ndarray) -> np.ndarray:
+    """(n_edges, 2) node pairs ``i < j`` of all simplex edges, each once, in lexicographic order."""
+    cells = np.asarray(cells, dtype=np.int64)
+    k = cells.shape[1]
+    e = np.concatenate([cells[:, [i, j]] for i in range(k) for j in range(i + 1, k)], axis=0)
+    e.sort(axis=1)
+    n = int(e.max()) + 1 if e.size else 1
+    key = np.unique(e[:, 0] * n + e[:, 1])        # 1D keys: much faster than unique(axis=0)
+    return np.stack([key // n, key % n], axis=1)
+
+
+def edge_lengths(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Lengths of the :func:`unique_edges` of ``cells`` at node positions ``points``."""
+    e = unique_edges(cells)
+    return np.linalg.norm(points[e[:, 1]] - points[e[:, 0]], axis=1)
+
+
+class SolidMesh:
     """P1 simplex mesh in its reference configuration.
 
     Attributes (all computed on construction, NumPy):
       points       (n_nodes, d) float64 reference coordinates X
-      cells        (n_el, d+1)  int32 node indices, positively oriented
+      cells        (n_el, d+1)  int32 node indices, positively oriented (:func:`orient_positive`)
       Dm_inv       (n_el, d, d) inverse reference edge matrices
       volumes      (n_el,)      reference element volumes (areas in 2D)
       grad_N       (n_el, d+1, d) reference shape-function gradients
       node_volumes (n_nodes,)   lumped volumes (V_e / (d+1) to each node)
       n_reoriented number of elements whose orientation was flipped on input
+      body_data    per-element data of a generated body
+                   (:class:`ibfsi.bodies.geometry.BodyData`: fibres, muscle, activation
+                   azimuth, margin nodes, apex, ...) or None; checked against the mesh when set
     """
 
-    def __init__(self, points, cells):
+    def __init__(self, points, cells, body_data=None):
         points = np.array(points, dtype=np.float64)
         if points.ndim != 2 or points.shape[1] not in (2, 3):
             raise ValueError(f"SolidMesh: points must have shape (n_nodes, 2 or 3), got {points.shape}")
@@ -93,24 +137,11 @@ class SolidMesh(SimplexSizes):
             raise ValueError(f"SolidMesh: node indices must lie in [0, {n_nodes}), "
                              f"got [{cells.min()}, {cells.max()}]")
         cells = cells.astype(np.int32, copy=True)
-
-        Dm = _edge_matrices(points, cells)
-        det = np.linalg.det(Dm)
-        longest = np.linalg.norm(Dm, axis=1).max(axis=1)  # longest edge from node 0
-        degenerate = np.abs(det) <= _DEGENERATE_RTOL * np.maximum(longest, 1e-300) ** d
-        if np.any(degenerate):
-            bad = np.flatnonzero(degenerate)
-            raise ValueError(f"SolidMesh: {bad.size} degenerate (zero-volume) element(s), "
-                             f"first: {bad[:5].tolist()}")
-        negative = det < 0
-        if np.any(negative):
-            cells[negative, 1], cells[negative, 2] = cells[negative, 2].copy(), cells[negative, 1].copy()
-            Dm[negative] = Dm[negative][:, :, [1, 0] + list(range(2, d))]
-            det[negative] = -det[negative]
+        Dm, det, flipped = _orient(points, cells, "SolidMesh")
 
         self.points = points
         self.cells = cells
-        self.n_reoriented = int(negative.sum())
+        self.n_reoriented = int(flipped.sum())
         self.Dm_inv = np.linalg.inv(Dm)
         self.volumes = det / math.factorial(d)
         self.grad_N = np.empty((cells.shape[0], d + 1, d))
@@ -119,6 +150,30 @@ class SolidMesh(SimplexSizes):
         self.node_volumes = np.bincount(cells.ravel(), weights=np.repeat(self.volumes / (d + 1), d + 1),
                                         minlength=n_nodes)
         self._facets: np.ndarray | None = None
+        self.body_data = body_data
+
+    @property
+    def body_data(self):
+        """The body's per-element data (:class:`ibfsi.bodies.geometry.BodyData`) or None."""
+        return self._body_data
+
+    @body_data.setter
+    def body_data(self, data):
+        if data is not None:
+            data.check(self)
+        self._body_data = data
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    @property
+    def n_nodes(self) -> int:
+        return self.points.shape[0]
+
+    @property
+    def n_elements(self) -> int:
+        return self.cells.shape[0]
 
     def nodal_average(self, element_values) -> np.ndarray:
         """(n_nodes,) mean of per-element values over the elements sharing each node (0 if none)."""
@@ -157,17 +212,17 @@ class SolidMesh(SimplexSizes):
         Ds = _edge_matrices(self._positions(x), self.cells)
         return float(np.linalg.det(Ds).sum() / math.factorial(self.dim))
 
+    def centroids(self, x=None) -> np.ndarray:
+        """(n_el, d) element centroids ``(x_0 + ... + x_d) / (d + 1)``."""
+        return self._positions(x)[self.cells].mean(axis=1)
+
     def edges(self) -> np.ndarray:
-        """Unique element edges, (n_edges, 2) int32 with ``i < j``."""
-        n = self.dim + 1
-        pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
-        e = np.concatenate([self.cells[:, list(p)] for p in pairs])
-        return np.unique(np.sort(e, axis=1), axis=0).astype(np.int32)
+        """Unique element edges (:func:`unique_edges`), (n_edges, 2) int32 with ``i < j``."""
+        return unique_edges(self.cells).astype(np.int32)
 
     def edge_lengths(self, x=None) -> np.ndarray:
-        x = self._positions(x)
-        e = self.edges()
-        return np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1)
+        """Lengths of :meth:`edges` at positions ``x`` (default: reference)."""
+        return edge_lengths(self._positions(x), self.cells)
 
     # -- boundary ------------------------------------------------------------------------------
     def boundary_facets(self) -> np.ndarray:

@@ -94,17 +94,18 @@ def test_sector_fraction(fraction):
 
 
 def test_sector_on_bell_margin_band():
-    g = bell_3d(h=0.02 / 16)
+    mesh = bell_3d(h=0.02 / 16)
+    g = mesh.body_data
     act = Activation("sector", sustained=True, sector_fraction=1 / 8)
     T = act.tension(1.0, g.theta, g.muscle)
-    vol = g.volumes()
+    vol = mesh.volumes
     frac = vol[T > 0].sum() / vol[g.muscle].sum()
     assert frac == pytest.approx(1 / 8, rel=0.02)
     assert np.all(T[~g.muscle] == 0) and np.allclose(T[T > 0], act.t_max)
 
 
 def test_tension_levels_and_bind():
-    g = bell_3d(h=0.02 / 8)
+    g = bell_3d(h=0.02 / 8).body_data
     act = Activation("bidirectional", t_max=50.0, passage_time=0.4, rise=0.1, hold=0.1, release=0.1)
     bound = act.bind(g)
     for t in (0.0, 0.05, 0.15, 0.3, 0.45, 0.6, 0.8):
@@ -145,7 +146,8 @@ def test_section_wave_follows_azimuth_as_in_3d():
     """The 2D section fires like the two half-planes of the 3D bell it cuts:
     the pacemaker half's whole muscle band at 0, the other half at tau (no
     margin-to-apex wave along the arc)."""
-    g = bell_section(h=0.02 / 16)
+    mesh = bell_section(h=0.02 / 16)
+    g = mesh.body_data
     tau = 0.25
     on0 = Activation(passage_time=tau, pacemaker_angle=0.0).onset(g.theta)
     onpi = Activation(passage_time=tau, pacemaker_angle=math.pi).onset(g.theta)
@@ -158,7 +160,7 @@ def test_section_wave_follows_azimuth_as_in_3d():
     assert np.allclose(activation_time(np.array([0.0, math.pi]), passage_time=tau), [0.0, tau])
     # mirror images: onset from +x of element e = onset from -x of its mirror
     from scipy.spatial import cKDTree
-    c = g.centroids()
+    c = mesh.centroids()
     _, img = cKDTree(c).query(c * [-1.0, 1.0])
     assert np.allclose(on0, onpi[img])
     with pytest.raises(ValueError, match="pacemaker_angle"):

@@ -7,15 +7,14 @@ import numpy as np
 from ibfsi.bodies import bell, section
 from ibfsi.solid.fem import ElasticForces
 from ibfsi.solid.materials import NeoHookean
-from ibfsi.solid.mesh import SolidMesh
 
 
-def _net(geo, T=100.0, deform=0.0, seed=0):
-    mesh = SolidMesh(geo.points, geo.cells)
-    forces = ElasticForces(mesh, NeoHookean(100.0, 200.0), geo.fibres)
+def _net(mesh, T=100.0, deform=0.0, seed=0):
+    body = mesh.body_data
+    forces = ElasticForces(mesh, NeoHookean(100.0, 200.0), body.fibres)
     x = mesh.points + deform * np.random.default_rng(seed).normal(size=mesh.points.shape)
     F = forces.zeros()
-    forces.nodal_forces(x, np.where(geo.muscle, T, 0.0), F)
+    forces.nodal_forces(x, np.where(body.muscle, T, 0.0), F)
     net = F.sum(axis=0)
     c = x.mean(axis=0)
     r = x - c
@@ -25,14 +24,14 @@ def _net(geo, T=100.0, deform=0.0, seed=0):
 
 
 def test_uniform_activation_exerts_no_net_force_or_torque_3d():
-    geo = bell.bell_3d(h=0.02 / 8)
+    mesh = bell.bell_3d(h=0.02 / 8)
     for deform in (0.0, 2e-4):
-        f, t = _net(geo, deform=deform)
+        f, t = _net(mesh, deform=deform)
         assert f < 1e-13 and t < 1e-13
 
 
 def test_uniform_activation_exerts_no_net_force_or_torque_2d_section():
-    geo = section.bell_section(h=0.02 / 16)
+    mesh = section.bell_section(h=0.02 / 16)
     for deform in (0.0, 2e-4):
-        f, t = _net(geo, deform=deform)
+        f, t = _net(mesh, deform=deform)
         assert f < 1e-13 and t < 1e-13

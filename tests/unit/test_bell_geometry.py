@@ -35,11 +35,13 @@ from scipy.spatial import cKDTree
 
 from ibfsi.bodies.bell import (BellProfile, bell_3d, meridional_area_analytic,
                                shell_volume_analytic)
-from ibfsi.bodies.geometry import edge_lengths, simplex_volumes, split_prisms, orient_positive
+from ibfsi.bodies.geometry import split_prisms
 from ibfsi.bodies.section import bell_section, ring
+from ibfsi.solid.mesh import orient_positive, simplex_volumes
 
 R = 0.02
 H = 0.6 * R
+T_A = 0.25 * R
 T_M = 0.10 * R
 F = 0.25
 
@@ -87,7 +89,7 @@ def test_bell_volume_matches_analytic(bell):
     V = shell_volume_analytic(R)
     assert g.volume() == pytest.approx(V, rel=0.02)
     Vm = shell_volume_analytic(R, sigma_range=(1 - F, 1.0), xi_range=(0.5, 1.0))
-    assert g.volumes()[g.muscle].sum() == pytest.approx(Vm, rel=0.02)
+    assert g.volumes[g.body_data.muscle].sum() == pytest.approx(Vm, rel=0.02)
 
 
 def test_bell_volume_converges():
@@ -99,7 +101,7 @@ def test_bell_volume_converges():
 
 def test_bell_elements_positive_and_conforming(bell):
     g, _ = bell
-    assert np.all(g.volumes() > 0)
+    assert np.all(g.volumes > 0)
     faces = np.concatenate([g.cells[:, [0, 1, 2]], g.cells[:, [0, 1, 3]],
                             g.cells[:, [0, 2, 3]], g.cells[:, [1, 2, 3]]])
     faces.sort(axis=1)
@@ -115,22 +117,23 @@ def test_bell_elements_positive_and_conforming(bell):
 
 def test_bell_fibres_circumferential(bell):
     g, _ = bell
-    f = g.fibres
+    f = g.body_data.fibres
     assert np.allclose(np.linalg.norm(f, axis=1), 1.0, atol=1e-12)
     c = g.centroids()
     e_r = c[:, :2] / np.linalg.norm(c[:, :2], axis=1, keepdims=True)
     assert np.abs(np.einsum("nd,nd->n", f[:, :2], e_r)).max() < 1e-12
     assert np.abs(f[:, 2]).max() < 1e-15
-    assert np.allclose(g.theta, np.arctan2(c[:, 1], c[:, 0]))
+    assert np.allclose(g.body_data.theta, np.arctan2(c[:, 1], c[:, 0]))
 
 
 def test_bell_muscle_band(bell):
     g, _ = bell
-    sig, xi = g.element_data["sigma"], g.element_data["xi"]
+    b = g.body_data
+    sig, xi = b.element_data["sigma"], b.element_data["xi"]
     expected = (sig >= 1 - F - 1e-9) & (xi >= 0.5 - 1e-9)
     # the band edges are mesh lines, so vertex means decide membership exactly
-    assert np.array_equal(g.muscle, expected)
-    c = g.centroids()[g.muscle]
+    assert np.array_equal(b.muscle, expected)
+    c = g.centroids()[b.muscle]
     rho, z = np.hypot(c[:, 0], c[:, 1]), c[:, 2]
     assert z.min() > 0 and rho.max() < R                         # inside the bell's hull
     rho_out = R * np.sqrt(1 - (z / H) ** 2)                      # exumbrella at that height
@@ -141,24 +144,25 @@ def test_bell_muscle_band(bell):
 
 def test_bell_edge_lengths_and_margin(bell):
     g, h = bell
-    L = edge_lengths(g.points, g.cells)
+    b = g.body_data
+    L = g.edge_lengths()
     assert L.max() <= 1.5 * h * (1 + 1e-12)
-    assert g.info["n_layers"] % 2 == 0 and g.info["apex_thickness"] / g.info["n_layers"] <= h
-    m = g.margin_nodes
+    assert b.n_layers % 2 == 0 and T_A / b.n_layers <= h
+    m = b.margin_nodes
     p = g.points[m["index"]]
     assert np.allclose(p[:, 2], 0.0, atol=1e-15)
     assert np.allclose(np.hypot(p[:, 0], p[:, 1]), R - T_M / 2)
     assert np.allclose(np.cos(np.arctan2(p[:, 1], p[:, 0]) - m["angle"]), 1.0)
     assert np.allclose(g.points[m["theta0"]], [R - T_M / 2, 0, 0])
     assert np.allclose(g.points[m["thetapi"]], [-(R - T_M / 2), 0, 0], atol=1e-15)
-    assert np.allclose(g.points[g.apex], [0, 0, H])
-    assert np.allclose(g.axis, [0, 0, 1])
+    assert np.allclose(g.points[b.apex], [0, 0, H])
+    assert np.allclose(b.axis, [0, 0, 1])
 
 
 def test_bell_sizes_manageable(bell):
     g, h = bell
     print(f"bell_3d h=R/{R / h:.0f}: {g.n_nodes} nodes, {g.n_elements} tets, "
-          f"{g.info['n_layers']} layers, max edge {g.info['max_edge'] / h:.3f} h")
+          f"{g.body_data.n_layers} layers, max edge {g.edge_lengths().max() / h:.3f} h")
     assert g.n_elements < (10_000 if h > R / 10 else 60_000)
 
 
@@ -166,7 +170,8 @@ def test_bell_center_shift():
     g0 = _bell(8)
     g1 = bell_3d(h=R / 8, center=(0.1, 0.2, 0.3))
     assert np.allclose(g1.points - g0.points, [0.1, 0.2, 0.3])
-    assert np.allclose(g1.theta, g0.theta) and np.array_equal(g1.muscle, g0.muscle)
+    assert np.allclose(g1.body_data.theta, g0.body_data.theta)
+    assert np.array_equal(g1.body_data.muscle, g0.body_data.muscle)
 
 
 def test_split_prisms_conforming_on_shared_face():
@@ -199,14 +204,14 @@ def test_section_area_matches_analytic(section):
     A = 2 * meridional_area_analytic(R)
     assert g.volume() == pytest.approx(A, rel=0.02)
     Am = 2 * meridional_area_analytic(R, sigma_range=(1 - F, 1.0), xi_range=(0.5, 1.0))
-    assert g.volumes()[g.muscle].sum() == pytest.approx(Am, rel=0.02)
+    assert g.volumes[g.body_data.muscle].sum() == pytest.approx(Am, rel=0.02)
 
 
 def test_section_positive_edges_fibres(section):
     g, h = section
-    assert np.all(g.volumes() > 0)
-    assert edge_lengths(g.points, g.cells).max() <= 1.5 * h
-    f = g.fibres
+    assert np.all(g.volumes > 0)
+    assert g.edge_lengths().max() <= 1.5 * h
+    f = g.body_data.fibres
     assert np.allclose(np.linalg.norm(f, axis=1), 1.0)
     x = g.points[g.cells]
     E = np.stack([x[:, 1] - x[:, 0], x[:, 2] - x[:, 1], x[:, 0] - x[:, 2]], axis=1)
@@ -218,23 +223,25 @@ def test_section_positive_edges_fibres(section):
 
 def test_section_muscle_theta_arc(section):
     g, _ = section
+    b = g.body_data
     c = g.centroids()
-    assert np.all(g.theta[c[:, 0] > 0] == 0.0) and np.all(g.theta[c[:, 0] < 0] == np.pi)
-    u = g.arc_fraction
+    assert np.all(b.theta[c[:, 0] > 0] == 0.0) and np.all(b.theta[c[:, 0] < 0] == np.pi)
+    u = b.arc_fraction
     assert u.min() > 0 and u.max() < 1
     assert np.all((u < 0.5) == (c[:, 0] > 0))
     # muscle: within F of the margin-to-apex arc from either margin (u <= F/2 or u >= 1 - F/2)
-    assert np.all((u[g.muscle] <= F / 2 + 1e-9) | (u[g.muscle] >= 1 - F / 2 - 1e-9))
-    assert np.all(g.element_data["xi"][g.muscle] >= 0.5)
-    assert g.muscle[c[:, 0] > 0].sum() == g.muscle[c[:, 0] < 0].sum() > 0
-    m = g.margin_nodes
+    assert np.all((u[b.muscle] <= F / 2 + 1e-9) | (u[b.muscle] >= 1 - F / 2 - 1e-9))
+    assert np.all(b.element_data["xi"][b.muscle] >= 0.5)
+    assert b.muscle[c[:, 0] > 0].sum() == b.muscle[c[:, 0] < 0].sum() > 0
+    m = b.margin_nodes
     assert np.allclose(g.points[m["theta0"]], [R - T_M / 2, 0])
     assert np.allclose(g.points[m["thetapi"]], [-(R - T_M / 2), 0])
-    assert np.allclose(g.points[g.apex], [0, H])
+    assert np.allclose(g.points[b.apex], [0, H])
 
 
 def test_section_mirror_symmetric(section):
     g, _ = section
+    b = g.body_data
     mirrored = g.points * [-1.0, 1.0]
     dist, perm = cKDTree(g.points).query(mirrored)
     assert dist.max() < 1e-12 * R
@@ -244,28 +251,29 @@ def test_section_mirror_symmetric(section):
     img = [orig.get(tuple(sorted(perm[c]))) for c in g.cells]
     assert None not in img
     img = np.array(img)
-    assert np.array_equal(g.muscle, g.muscle[img])
-    assert np.allclose(np.abs(np.einsum("nd,nd->n", g.fibres * [-1.0, 1.0], g.fibres[img])), 1.0)
-    assert np.allclose(g.theta + g.theta[img], np.pi)
-    assert np.allclose(g.arc_fraction + g.arc_fraction[img], 1.0)
+    assert np.array_equal(b.muscle, b.muscle[img])
+    assert np.allclose(np.abs(np.einsum("nd,nd->n", b.fibres * [-1.0, 1.0], b.fibres[img])), 1.0)
+    assert np.allclose(b.theta + b.theta[img], np.pi)
+    assert np.allclose(b.arc_fraction + b.arc_fraction[img], 1.0)
 
 
 # ---------------------------------------------------------------- ring
 
 def test_ring(annulus):
     g = annulus
+    b = g.body_data
     h = R / 32
-    assert np.all(g.volumes() > 0)
+    assert np.all(g.volumes > 0)
     ro, ri = R + T_M / 2, R - T_M / 2
     assert g.volume() == pytest.approx(np.pi * (ro**2 - ri**2), rel=1e-3)
-    assert edge_lengths(g.points, g.cells).max() <= 1.5 * h
+    assert g.edge_lengths().max() <= 1.5 * h
     c = g.centroids()
     e_r = c / np.linalg.norm(c, axis=1, keepdims=True)
-    assert np.allclose(np.linalg.norm(g.fibres, axis=1), 1.0)
-    assert np.abs(np.einsum("nd,nd->n", g.fibres, e_r)).max() < 1e-12
-    assert np.allclose(g.theta, np.arctan2(c[:, 1], c[:, 0]))
-    assert g.muscle.all()
-    m = g.margin_nodes
+    assert np.allclose(np.linalg.norm(b.fibres, axis=1), 1.0)
+    assert np.abs(np.einsum("nd,nd->n", b.fibres, e_r)).max() < 1e-12
+    assert np.allclose(b.theta, np.arctan2(c[:, 1], c[:, 0]))
+    assert b.muscle.all()
+    m = b.margin_nodes
     p = g.points[m["index"]]
     assert np.allclose(np.linalg.norm(p, axis=1), R)
     assert np.allclose(np.cos(np.arctan2(p[:, 1], p[:, 0]) - m["angle"]), 1.0)
@@ -281,4 +289,4 @@ def test_ring(annulus):
 def test_ring_muscle_fraction():
     g = ring(radius=R, thickness=T_M, h=R / 64, muscle_fraction=0.5)
     r = np.linalg.norm(g.centroids(), axis=1)
-    assert np.all(r[g.muscle] < R) and np.all(r[~g.muscle] > R)
+    assert np.all(r[g.body_data.muscle] < R) and np.all(r[~g.body_data.muscle] > R)

@@ -29,9 +29,9 @@ R = 0.02
 
 def _frame(geo, theta_p=0.0):
     w = np.zeros(geo.points.shape[0])
-    np.add.at(w, geo.cells.ravel(), np.repeat(geo.volumes(), geo.cells.shape[1]))
-    mn = geo.margin_nodes
-    return bm.BellFrame(geo.points, w, geo.apex, mn["index"], mn["angle"], theta_p, R)
+    np.add.at(w, geo.cells.ravel(), np.repeat(geo.volumes, geo.cells.shape[1]))
+    mn = geo.body_data.margin_nodes
+    return bm.BellFrame(geo.points, w, geo.body_data.apex, mn["index"], mn["angle"], theta_p, R)
 
 
 def _rot3(axis, ang):

@@ -27,7 +27,7 @@ def square_mesh(side, center, h):
 SQUARE = BodyShape(
     name="square", dim=2, doc="a solid square (test shape)",
     keys={"side": Key("float", None, "square: edge length", unit="m", gt=0)}, required=("side",),
-    build=lambda b, c, h: (square_mesh(b.side, c, h), None, None), extent=lambda b: b.side / np.sqrt(2))
+    build=lambda b, c, h: square_mesh(b.side, c, h), extent=lambda b: b.side / np.sqrt(2))
 
 CASE = """
 [grid]

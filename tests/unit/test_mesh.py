@@ -2,7 +2,8 @@
 
 What is checked, and against what:
   * reference geometry of single elements (volumes, shape-function gradients, lumped volumes)
-    against hand values; automatic re-orientation; rejection of malformed input;
+    against hand values; automatic re-orientation (the one rule, orient_positive) and the edge
+    helpers; rejection of malformed input;
   * kinematics: under x = A X every element has J = det A and the volume scales by det A;
   * boundary: facets are outward (divergence theorem: sum N_f A_f = 0 and
     1/d sum x_f . N_f A_f = V), 2D loops run counter-clockwise outside and clockwise around holes;
@@ -19,7 +20,7 @@ import numpy as np
 import pytest
 
 from ibfsi.solid import shapes
-from ibfsi.solid.mesh import SolidMesh
+from ibfsi.solid.mesh import SolidMesh, edge_lengths, orient_positive, simplex_volumes, unique_edges
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 TET = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
@@ -48,8 +49,8 @@ def test_unit_square_reference_geometry():
 def test_reference_tetrahedron():
     """Unit corner tetrahedron: V = 1/6, grad N_0 = -(1,1,1), grad N_k = e_k, Dm_inv = I;
     its four faces are the boundary, with outward normals of total zero."""
-    mesh = SolidMesh(TET, [[0, 2, 1, 3]])  # negatively oriented on input
-    assert mesh.n_reoriented == 1
+    mesh = SolidMesh(TET, [[0, 1, 3, 2]])  # negatively oriented on input: the last two swapped back
+    assert mesh.n_reoriented == 1 and mesh.cells.tolist() == [[0, 1, 2, 3]]
     assert mesh.volume() == pytest.approx(1 / 6)
     np.testing.assert_allclose(mesh.Dm_inv[0], np.eye(3))
     np.testing.assert_allclose(mesh.grad_N[0], np.vstack([-np.ones(3), np.eye(3)]))
@@ -57,6 +58,28 @@ def test_reference_tetrahedron():
     assert len(mesh.boundary_facets()) == 4
     np.testing.assert_allclose(mesh.facet_normals().sum(axis=0), 0.0, atol=1e-15)
     assert mesh.enclosed_volume() == pytest.approx(1 / 6)
+
+
+def test_one_orientation_rule_and_edge_helpers():
+    """orient_positive is the constructor's rule (last two nodes swapped where det D_m < 0,
+    nothing else touched); edges() are the unique sorted node pairs, their lengths |x_j - x_i|."""
+    rng = np.random.default_rng(1)
+    pts = rng.normal(size=(30, 3))
+    cells = np.array([rng.choice(30, 4, replace=False) for _ in range(40)])
+    oriented = orient_positive(pts, cells)
+    assert np.all(simplex_volumes(pts, oriented) > 0)
+    neg = simplex_volumes(pts, cells) < 0
+    assert np.array_equal(oriented[~neg], cells[~neg])
+    assert np.array_equal(oriented[neg], cells[neg][:, [0, 1, 3, 2]])
+    mesh = SolidMesh(pts, cells)
+    assert np.array_equal(mesh.cells, oriented) and mesh.n_reoriented == neg.sum()
+    brute = sorted({tuple(sorted((c[i], c[j]))) for c in cells for i in range(4) for j in range(i + 1, 4)})
+    assert mesh.edges().tolist() == [list(e) for e in brute]
+    assert np.array_equal(unique_edges(cells), mesh.edges())
+    np.testing.assert_allclose(mesh.edge_lengths(), [np.linalg.norm(pts[j] - pts[i]) for i, j in brute], rtol=1e-14)
+    np.testing.assert_array_equal(edge_lengths(pts, cells), mesh.edge_lengths())
+    with pytest.raises(ValueError, match="degenerate"):
+        orient_positive(pts, [[0, 1, 2, 2]])
 
 
 @pytest.mark.parametrize("points, cells, message", [

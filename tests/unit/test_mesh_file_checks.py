@@ -155,3 +155,21 @@ def test_bad_mesh_refused_before_taichi_and_run_dir(tmp_path):
     assert r.stderr.strip().startswith(f"{cf}: [body] mesh_file: cannot read m.msh")
     assert "Taichi" not in r.stdout + r.stderr
     assert not out.exists()
+
+
+@pytest.mark.parametrize("kind", ["good", "inverted"])
+def test_accepted_mesh_builds_with_hoop_fibres(kind, tmp_path):
+    """An accepted file becomes one SolidMesh (read relative to the case file, inverted
+    triangles re-oriented) carrying hoop fibres e_theta about the vertical axis through
+    body.center, every element muscle."""
+    from ibfsi.build import build_mesh, grid_of
+
+    case = _case(_mk(kind, tmp_path))
+    mesh = build_mesh(case, grid_of(case))
+    assert mesh.n_elements == 512 and np.all(mesh.volumes > 0)
+    assert mesh.n_reoriented == (3 if kind == "inverted" else 0)
+    data = mesh.body_data
+    assert data.kind == "hoop" and data.muscle.all()
+    r = mesh.centroids() - L / 2
+    assert np.allclose(np.linalg.norm(data.fibres, axis=1), 1.0)
+    assert np.abs(np.einsum("nd,nd->n", data.fibres, r)).max() < 1e-15

@@ -45,7 +45,7 @@ def test_uniform_activation_swims_without_turning(tmp_path):
       plausibility failure: a loose sanity bound, not a theorem)."""
     s, sim = run_case("bell_swim_2d", tmp_path, **COARSE, **{"time.t_end": 0.6})
     body = sim.model.body
-    mirror = body.geometry.info["mirror"]
+    mirror = body.body_data.mirror
     x = body.x.astype(np.float64)
     c = 0.08  # the box centre: the section is centred on x = L/2
     sym = np.abs((2 * c - x[mirror, 0]) - x[:, 0]).max() + np.abs(x[mirror, 1] - x[:, 1]).max()
