@@ -58,9 +58,11 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
     GB = memory.GB
-    base = peak_rss("taylor_green_2d", {"grid.cells": [16, 16]})
-    print(f"process baseline: measured {base / GB:.3f} GB (16^2 fluid-only run); "
-          f"PROCESS_BASELINE = {memory.PROCESS_BASELINE / GB:.3f} GB")
+    base = peak_rss("taylor_green_2d", {"grid.cells": [16, 16], "output.rerun": False})
+    with_rr = peak_rss("taylor_green_2d", {"grid.cells": [16, 16], "output.rerun": True})
+    print(f"process baseline: measured {base / GB:.3f} GB (16^2 fluid-only run, no recording), "
+          f"{with_rr / GB:.3f} GB with the rerun recorder; PROCESS_BASELINE = "
+          f"{memory.PROCESS_BASELINE / GB:.3f} GB, + RERUN_SDK = {memory.RERUN_SDK / GB:.3f} GB")
     print(f"{'case':<18} {'cells':<14} {'estimate GB':>12} {'measured GB':>12} {'ratio':>7}")
     ok = True
     for case, ov in (QUICK if args.quick else SIZES):

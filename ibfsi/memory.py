@@ -20,10 +20,12 @@ in units of one real field of the grid, ``N = prod(cells)`` values of ``r`` byte
   midpoint position and velocity, interpolation scratch (7 d reals); per element
   the shape-function gradients ((d+1) d), deformation gradient and stress (2 d^2),
   fibre direction (d) and tension, J, volume (3); per transfer point position,
-  force, sort keys (2 d reals + 2 int32); node counts come from the mesh spacing
-  (default h/2: about ``V_solid / (h/2)^d`` nodes, ``d!`` x as many elements);
+  force, sort keys (2 d reals + 2 int32); node and element counts from the solid's
+  volume V (the shape's ``volume`` formula) and the node spacing h (default half a
+  cell): ``NODES_PER_CELL V / h^d`` nodes and ``ELEMENTS_PER_CELL V / h^d`` elements;
 * the process itself before the first array: Python, NumPy, SciPy, Taichi and its
-  LLVM runtime (``PROCESS_BASELINE``, measured by ``benchmarks/memory.py``).
+  LLVM runtime (``PROCESS_BASELINE``), plus the rerun SDK when the run records
+  (``RERUN_SDK``); both measured by ``benchmarks/memory.py``.
 
 ``check(case)`` refuses a run whose estimate exceeds the memory the machine has
 available (``MemAvailable`` of /proc/meminfo) or ``backend.memory_limit_gb``, with
@@ -37,7 +39,12 @@ import math
 from pathlib import Path
 
 GB = 1024 ** 3
+# nodes / elements per (volume / h^d) of the shipped simplex generators (node spacing <= h):
+# measured on the 3D bell (2.82, 14.8), the 2D bell section (2.87, 5.37) and the ball (3.06, 14.9)
+NODES_PER_CELL = 3.0
+ELEMENTS_PER_CELL = {2: 5.4, 3: 15.0}
 PROCESS_BASELINE = 0.20 * GB   # Python + NumPy + SciPy + Taichi 1.7 (CPU): 0.199 GB measured, benchmarks/memory.py
+RERUN_SDK = 0.07 * GB          # the rerun recorder's library (output.rerun): 0.268 - 0.199 GB measured
 
 
 def field_counts(dim: int, has_body: bool) -> dict[str, float]:
@@ -61,9 +68,8 @@ def solid_bytes(case, r: int) -> float:
         return 0.0
     d = case.dim
     h = case.body.mesh_spacing or 0.5 * min(L / n for L, n in zip(case.grid.length, case.grid.cells))
-    vol = _solid_volume(case)
-    nodes = vol / h ** d * 1.5 + 100             # structured simplex meshes: ~1.5 nodes per h^d
-    elements = nodes * math.factorial(d)
+    n = _solid_volume(case) / h ** d
+    nodes, elements = NODES_PER_CELL * n + 100, ELEMENTS_PER_CELL[d] * n + 100
     points = nodes * (2.0 if case.body.transfer == "quadrature" else 1.0)
     per_node = 7 * d * r
     per_element = ((d + 1) * d + 2 * d * d + d + 3) * r + (d + 1) * 4
@@ -72,15 +78,16 @@ def solid_bytes(case, r: int) -> float:
 
 
 def _solid_volume(case) -> float:
-    """An upper bound of the solid's volume (area in 2D) from the shape's extent."""
+    """The solid's volume (area in 2D): the shape's own formula, else a bound from its extent
+    (a mesh file: a tenth of the box)."""
     from .catalog import BODY_SHAPES
 
     b = case.body
     entry = BODY_SHAPES[b.shape]
-    if entry.axis_extents is not None and b.semi_axes:
-        return math.prod(2 * e for e in entry.axis_extents(b))
+    if entry.volume is not None:
+        return entry.volume(b) * math.prod(b.initial_stretch or [1.0])
     r = entry.extent(b) if entry.extent is not None else None
-    if r is None:   # a mesh file: its bounding box
+    if r is None:
         return math.prod(case.grid.length) * 0.1
     return (2 * r) ** case.dim
 
@@ -95,7 +102,7 @@ def estimate(case) -> dict:
     parts = {k: v * n * r for k, v in field_counts(d, case.has_body).items()}
     parts["stencil ghost copies"] = padded_fields(d) * n_pad * 8   # Taichi fields are f64 on CPU
     parts["solid"] = solid_bytes(case, r)
-    parts["process baseline"] = PROCESS_BASELINE
+    parts["process baseline"] = PROCESS_BASELINE + (RERUN_SDK if case.output.rerun else 0.0)
     parts["total"] = sum(parts.values())
     return parts
 

@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+import math
+
 from ..keys import Key
 from . import bell, section
 from .registry import BODY_SHAPES, BodyShape
@@ -38,6 +40,11 @@ def _bell_check(b, err):
         err("apex_thickness", f"must be smaller than the bell height ({ht:g} m)")
 
 
+def _wall(b) -> dict:
+    return dict(radius=b.radius, height=b.height, apex_thickness=b.apex_thickness,
+                margin_thickness=b.margin_thickness)
+
+
 def _bell_kw(b, h):
     kw = dict(radius=b.radius, height=b.height, apex_thickness=b.apex_thickness,
               margin_thickness=b.margin_thickness, h=h)
@@ -51,14 +58,16 @@ BODY_SHAPES.register(BodyShape(
     keys={"radius": RADIUS, "thickness": THICKNESS}, required=("radius", "thickness"),
     build=lambda b, c, h: section.ring(radius=b.radius, thickness=b.thickness, h=h, center=tuple(c)),
     extent=lambda b: None if b.radius is None or b.thickness is None else b.radius + b.thickness / 2,
-    fibres=True, probes=("ring", "wave_speed")))
+    fibres=True, probes=("ring", "wave_speed"), volume=lambda b: 2 * math.pi * b.radius * b.thickness))
 BODY_SHAPES.register(BodyShape(
     name="bell_section", dim=2, doc="the bell's axial cross-section (2D, forward swimming)",
     keys=BELL_KEYS, required=("radius",), height=bell_height, extent=lambda b: b.radius,
     build=lambda b, c, h: section.bell_section(center=tuple(c), **_bell_kw(b, h)),
-    fibres=True, azimuthal=False, probes=("bell",), check=_bell_check))
+    fibres=True, azimuthal=False, probes=("bell",), check=_bell_check,
+    volume=lambda b: 2 * bell.meridional_area_analytic(**_wall(b))))
 BODY_SHAPES.register(BodyShape(
     name="bell", dim=3, doc="the 3D jellyfish bell (Hoover et al. 2021)",
     keys=BELL_KEYS, required=("radius",), height=bell_height, extent=lambda b: b.radius,
     build=lambda b, c, h: bell.bell_3d(center=tuple(c), **_bell_kw(b, h)),
-    fibres=True, probes=("bell", "wave_speed"), check=_bell_check))
+    fibres=True, probes=("bell", "wave_speed"), check=_bell_check,
+    volume=lambda b: bell.shell_volume_analytic(**_wall(b))))

@@ -39,6 +39,8 @@ class BodyShape:
     extent: Callable[[Any], float | None] | None = None   # half-extent (radius-like), for the box fit
     axis_extents: Callable[[Any], list[float] | None] | None = None   # per-axis half-extents instead
     height: Callable[[Any], float] | None = None          # bells: vertical size, centred in the box
+    volume: Callable[[Any], float] | None = None          # the solid's volume (area in 2D), m^d:
+    #                                                       the memory estimate's node count
     fibres: bool = False               # circumferential fibres: can carry active tension
     azimuthal: bool = True             # has an azimuth about a vertical axis (the sector pattern)
     probes: tuple[str, ...] = ()       # names in ibfsi.probe.PROBES that this shape brings

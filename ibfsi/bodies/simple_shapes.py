@@ -5,6 +5,8 @@ through the centre (hoop tension, the pressurised-ring test)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..keys import Key
@@ -45,19 +47,27 @@ def _stretched(b):
     return [e * s for e, s in zip(ext, b.initial_stretch or [1.0] * len(ext))]
 
 
+def _ball_volume(dim, semi_axes):
+    """Area of an ellipse (pi a b) / volume of an ellipsoid (4/3 pi a b c)."""
+    return (math.pi if dim == 2 else 4 * math.pi / 3) * math.prod(semi_axes)
+
+
 def _solid(name, dim, mesher, doc, key, radius_of):
+    axes = (lambda b: [b.radius] * dim) if key == "radius" else (lambda b: list(b.semi_axes))
     BODY_SHAPES.register(BodyShape(
         name=name, dim=dim, doc=doc, keys={key: {"radius": RADIUS, "semi_axes": SEMI_AXES}[key]},
         required=(key,), build=lambda b, c, h: mesher(b, c, h),
-        extent=radius_of, axis_extents=_stretched if key == "semi_axes" else None))
+        extent=radius_of, axis_extents=_stretched if key == "semi_axes" else None,
+        volume=lambda b: _ball_volume(dim, axes(b))))
 
 
 def _shell(name, dim, mesher, doc, probes=()):
     BODY_SHAPES.register(BodyShape(
         name=name, dim=dim, doc=doc, keys={"inner_radius": INNER, "outer_radius": OUTER},
         required=("inner_radius", "outer_radius"),
-        build=lambda b, c, h: with_hoop_fibres(mesher(b.inner_radius, b.outer_radius, c, h), c), extent=lambda b: b.outer_radius,
-        fibres=True, check=_shell_check, probes=probes))
+        build=lambda b, c, h: with_hoop_fibres(mesher(b.inner_radius, b.outer_radius, c, h), c),
+        extent=lambda b: b.outer_radius, fibres=True, check=_shell_check, probes=probes,
+        volume=lambda b: _ball_volume(dim, [b.outer_radius] * dim) - _ball_volume(dim, [b.inner_radius] * dim)))
 
 
 _solid("disk", 2, lambda b, c, h: shapes.disk(b.radius, c, h), "a solid disk", "radius", lambda b: b.radius)

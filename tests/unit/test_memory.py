@@ -1,0 +1,47 @@
+"""The memory estimate refuses a run that will not fit, before anything is allocated
+(ibfsi.memory; its agreement with measured peak RSS is benchmarks/memory.py's job)."""
+
+import sys
+
+import pytest
+
+from ibfsi import memory
+from ibfsi.io.case import CaseError, load_case
+from ibfsi.simulation import Simulation
+from tests.helpers import CASES
+
+
+def test_estimate_scales_with_the_grid_and_counts_the_body():
+    small = memory.estimate(load_case(CASES / "taylor_green_3d.toml", {"grid.cells": [64, 64, 64]}))
+    big = memory.estimate(load_case(CASES / "taylor_green_3d.toml", {"grid.cells": [128, 128, 128]}))
+    fields = lambda e: e["total"] - e["process baseline"] - e["solid"]   # noqa: E731
+    assert fields(big) / fields(small) == pytest.approx(8.0, rel=0.05)   # N^3, ghost layers aside
+    bell = memory.estimate(load_case(CASES / "bell_turn_3d.toml"))
+    assert bell["solid"] > 0.05 * memory.GB and small["solid"] == 0.0
+
+
+def test_a_run_that_will_not_fit_is_refused_with_both_numbers(tmp_path):
+    case = load_case(CASES / "taylor_green_3d.toml", {"grid.cells": [512, 512, 512],
+                                                      "time.allow_unstable_dt": True,
+                                                      "backend.memory_limit_gb": 2.0})
+    with pytest.raises(CaseError) as e:
+        Simulation(case, tmp_path / "run")
+    msg = str(e.value)
+    assert "needs about" in msg and "but 2.00 GB is available (backend.memory_limit_gb = 2)" in msg
+    assert "fluid state" in msg
+    assert not (tmp_path / "run").exists()        # nothing was created
+
+
+def test_the_check_can_be_turned_off():
+    case = load_case(CASES / "taylor_green_3d.toml", {"grid.cells": [512, 512, 512],
+                                                      "backend.memory_limit_gb": 0.0})
+    memory.check(case)   # no error: the batch system knows better
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/meminfo")
+def test_the_default_limit_is_the_machines_available_memory():
+    avail = memory.available_bytes()
+    assert avail is not None and avail > 0
+    huge = load_case(CASES / "taylor_green_3d.toml", {"grid.cells": [2048, 2048, 2048]})
+    with pytest.raises(CaseError, match="MemAvailable"):
+        memory.check(huge)
