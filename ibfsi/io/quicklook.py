@@ -144,8 +144,47 @@ def snapshots(run: Path, out: Path) -> Path | None:
     return path
 
 
+def animation(run: Path, out: Path) -> list[Path]:
+    """``animation.gif`` (Pillow) of the snapshots, one frame each at 2 frames/s, and
+    ``animation.mp4`` when ffmpeg is on the PATH."""
+    import shutil
+
+    files = sorted((run / "snapshots").glob("snap_*.npz"))
+    if len(files) < 2:
+        return []
+    plt = _plt()
+    from matplotlib.animation import FFMpegWriter, PillowWriter
+
+    data = [dict(np.load(f)) for f in files]
+    lim = max(float(np.nanpercentile(np.abs(d["omega"]), 99.5)) for d in data) or 1e-30
+    tmax = max((float(d["body_T"].max()) for d in data if "body_T" in d and d["body_T"].size), default=0.0)
+    fig, ax = plt.subplots(figsize=(4.0, 3.6))
+    written = []
+    writers = [(PillowWriter(fps=2), out / "animation.gif")]
+    if shutil.which("ffmpeg"):
+        writers.append((FFMpegWriter(fps=2), out / "animation.mp4"))
+    for writer, path in writers:
+        with writer.saving(fig, str(path), dpi=80):
+            for d in data:
+                ax.clear()
+                s, v = d["s"], d["v"]
+                img = d["omega"][np.ix_(np.argsort(s), np.argsort(v))].T
+                ax.imshow(img, origin="lower", extent=[s.min(), s.max(), v.min(), v.max()], cmap="RdBu_r",
+                          vmin=-lim, vmax=lim, aspect="equal")
+                if "body_s" in d:
+                    ax.scatter(d["body_s"], d["body_v"], c=d["body_T"], s=1.5, cmap="Greens", vmin=0,
+                               vmax=tmax if tmax > 0 else 1.0, edgecolors="k", linewidths=0.05)
+                ax.set_title(f"{run.name}: t = {float(d['t']):.3g} s", fontsize=9)
+                ax.tick_params(labelsize=6)
+                writer.grab_frame()
+        written.append(path)
+    plt.close(fig)
+    return written
+
+
 def make_figures(run) -> list[Path]:
     run = Path(run)
     out = run / "figures"
     out.mkdir(exist_ok=True)
-    return [p for p in (timeseries(run, out), snapshots(run, out)) if p is not None]
+    figs = [p for p in (timeseries(run, out), snapshots(run, out)) if p is not None]
+    return figs + animation(run, out)

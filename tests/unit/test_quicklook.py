@@ -1,4 +1,5 @@
-"""Quick-look figures: every finished run writes figures/timeseries.png and snapshots.png,
+"""Quick-look figures: every finished run writes figures/timeseries.png, snapshots.png and
+animation.gif (one frame per snapshot),
 and ``ibfsi plot RUN`` / ``ibfsi report RUN`` regenerate them.  Checked: the files exist,
 are PNGs of reasonable size, and are not blank (the pixels vary)."""
 
@@ -24,6 +25,12 @@ def test_every_run_writes_quicklook_figures(tmp_path):
         p = tmp_path / "figures" / name
         assert p.exists() and _not_blank(p), name
         p.unlink()
+    from PIL import Image
+
+    gif = Image.open(tmp_path / "figures" / "animation.gif")      # one frame per snapshot
+    assert gif.n_frames == 7
+    frames = [np.asarray(gif.convert("RGB")) for _ in range(2) if not gif.seek(_ * 6)]
+    assert float(np.abs(frames[0].astype(float) - frames[1]).mean()) > 0.5   # it changes over time
     assert cli.main(["plot", str(tmp_path)]) == 0
     assert (tmp_path / "figures" / "timeseries.png").exists()
     (tmp_path / "figures" / "snapshots.png").unlink()
