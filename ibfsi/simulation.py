@@ -80,7 +80,7 @@ class Simulation:
             print(w, file=sys.stderr)
         self._check_run_dir(overwrite)
         be, t = case.backend, case.time
-        self.backend = backend.init(be.arch, be.precision, be.threads, be.fft)
+        self.backend = backend.init(be.arch, be.precision, be.threads, be.fft, be.arrays)
         n = max(1, math.ceil(t.t_end / t.dt - 1e-9))
         self.n_steps = n
         self.dt = t.t_end / n
@@ -163,7 +163,7 @@ class Simulation:
         meta = {"rows": self.rows, "probes": {p.name: p.get_state() for p in self.probes},
                 "wall_seconds": self.wall_before + (time.perf_counter() - self._t0),
                 "mesh_entries": self.mesh_series.entries if self.mesh_series else []}
-        arrays["meta_json"] = np.frombuffer(json.dumps(output._jsonable(meta)).encode(), dtype=np.uint8)
+        arrays["meta_json"] = np.frombuffer(json.dumps(output.jsonable(meta)).encode(), dtype=np.uint8)
         output.write_npz(self.out / "checkpoint.npz", arrays)
         self.last_checkpoint = (self.model.steps, self.model.t)
         output.write_csv(self.out / "diagnostics.csv", self.rows)

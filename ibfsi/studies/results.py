@@ -3,7 +3,6 @@ the point's parameters, then its summary metrics), written, read back and gather
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
@@ -11,13 +10,10 @@ from ..io import output
 from .rundir import point_dir, point_status, points_of_dir
 from .spec import Point
 
-RESULT_HEAD = ("index", "dir", "status", "error")  # the first columns of every row
-
-
 def csv_cell(v):
     """A value as a results.csv cell: lists and tables as JSON, None as empty."""
     if isinstance(v, (list, dict, tuple)):
-        return json.dumps(output._jsonable(v))
+        return json.dumps(output.jsonable(v))
     if v is None:
         return ""
     return v
@@ -51,12 +47,6 @@ def write_results(out: Path, rows: list[dict]) -> Path:
     path = Path(out) / "results.csv"
     output.write_csv(path, rows)
     return path
-
-
-def read_results(path) -> list[dict]:
-    """results.csv -> rows of str (as written); see ``ibfsi.studies.report_data`` for typed reading."""
-    with open(path, newline="") as fh:
-        return list(csv.DictReader(fh))
 
 
 def status_counts(rows: list[dict]) -> dict[str, int]:
