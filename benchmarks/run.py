@@ -72,6 +72,7 @@ sys.path.insert(0, {root!r})
 from ibfsi import backend
 from ibfsi.io.case import load_case
 from ibfsi.build import build_model
+from ibfsi.profiling import launches_per_step
 case = load_case({case!r}, {overrides!r})
 backend.init("cpu", case["backend.precision"], case["backend.threads"])
 t0 = time.perf_counter()
@@ -85,11 +86,12 @@ t0 = time.perf_counter()
 for _ in range(n):
     m.step(dt)
 wall = (time.perf_counter() - t0) / n
+launches = launches_per_step(lambda: m.step(dt)).total
 # peak RSS of this process: VmHWM (ru_maxrss would include the parent's high-water mark,
 # which Linux carries across fork + exec)
 rss = [int(l.split()[1]) * 1024 for l in open("/proc/self/status") if l.startswith("VmHWM")][0]
 print(json.dumps({{"step_s": wall, "dt": dt, "sim_s_per_hour": dt / wall * 3600, "peak_rss_bytes": rss,
-                  "build_s": build, "cells": list(m.grid.cells), "n_nodes": m.body.mesh.n_nodes,
+                  "build_s": build, "launches_per_step": launches, "cells": list(m.grid.cells), "n_nodes": m.body.mesh.n_nodes,
                   "n_points": m.body.transfer.n_points}}))
 '''
 
@@ -99,6 +101,18 @@ def case_throughput(case, steps, overrides=None):
                               overrides=overrides or {}, steps=steps)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def fluid_launches(cells) -> float:
+    """Taichi kernel launches per (AB2) fluid step on ``cells`` (ibfsi.profiling)."""
+    from ibfsi.fluid.navier_stokes import NavierStokes
+    from ibfsi.grid import Grid
+    from ibfsi.profiling import launches_per_step
+
+    ns = NavierStokes(Grid(cells, (1.0,) * len(cells)), 1.0, 1e-3)
+    st = ns.new_state()
+    ns.step(st, 1e-3)
+    return launches_per_step(lambda: ns.step(st, 1e-3)).total
 
 
 def ib_part(grid_cells, bell_h_list, repeats=3):
@@ -165,6 +179,7 @@ def main(argv=None):
         for gs in grids:
             cells = tuple(int(v) for v in gs.split("x"))
             r = measure(cells, prec, repeats=3 if a.quick else 5)
+            r["launches_per_step"] = fluid_launches(cells)
             itemsize = 8 if prec == "f64" else 4
             r["bandwidth_bound_s"] = step_bytes(cells, itemsize) / bw
             r["step_over_bandwidth"] = r["step_s"] / r["bandwidth_bound_s"]
@@ -176,14 +191,16 @@ def main(argv=None):
             res[f"{key}_fft_floor_scipy_s"] = r["fft_floor_scipy_s"]
             res[f"{key}_bandwidth_bound_s"] = r["bandwidth_bound_s"]
             res[f"{key}_cell_updates_per_s"] = r["cell_updates_per_s"]
+            res[f"{key}_launches_per_step"] = r["launches_per_step"]
     res["fluid"] = rows
     res["fft_library"] = rows[0]["fft"] if rows else None
     print(f"# ibfsi benchmarks on {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"copy bandwidth {bw / 1e9:.1f} GB/s")
     print_table(rows)
-    print(f"{'grid':>12} {'prec':>4} {'BW-bound ms':>11} {'step/BW':>8}")
+    print(f"{'grid':>12} {'prec':>4} {'BW-bound ms':>11} {'step/BW':>8} {'launches/step':>13}")
     for r in rows:
-        print(f"{r['cells']:>12} {r['precision']:>4} {r['bandwidth_bound_s'] * 1e3:11.2f} {r['step_over_bandwidth']:8.2f}")
+        print(f"{r['cells']:>12} {r['precision']:>4} {r['bandwidth_bound_s'] * 1e3:11.2f} "
+              f"{r['step_over_bandwidth']:8.2f} {r['launches_per_step']:13.0f}")
 
     # ---- IB part
     if not a.quick:
@@ -231,7 +248,8 @@ def main(argv=None):
         tag = "x".join(map(str, r["cells"]))
         print(f"{name:>14} {tag:>12}: {r['step_s'] * 1e3:8.1f} ms/step, {r['sim_s_per_hour']:8.2f} simulated s per "
               f"wall hour, {r['cell_updates_per_s']:.3g} cell updates/s, peak RSS {r['peak_rss_bytes'] / 2 ** 30:.2f} GiB, "
-              f"{r['n_nodes']} nodes")
+              f"{r['n_nodes']} nodes, {r['launches_per_step']:.0f} launches/step")
+        res[f"{name}_{tag}_launches_per_step"] = r["launches_per_step"]
         if not ov:
             res[f"{name}_sim_s_per_hour"] = r["sim_s_per_hour"]
             res[f"{name}_peak_rss_bytes"] = r["peak_rss_bytes"]

@@ -16,6 +16,10 @@ import numpy as np
 ARCHS = ("cpu", "cuda", "vulkan", "metal", "gpu")
 PRECISIONS = ("f64", "f32")
 FFT_LIBRARIES = ("auto", "ducc0", "scipy")
+# Where the fluid's arrays live: "numpy" (host arrays, FFT by ducc0/scipy: the default) or
+# "torch" (torch tensors on the Taichi arch's device, passed to the kernels as ndarray
+# arguments without copies, FFT by torch.fft: ``ibfsi.fluid.torch_path``; extra ibfsi[torch]).
+ARRAYS = ("numpy", "torch")
 
 
 @dataclass(frozen=True)
@@ -24,6 +28,7 @@ class BackendConfig:
     precision: str = "f64"
     threads: int = 0  # 0: all cores (os.cpu_count())
     fft: str = "auto"  # FFT library: auto (ducc0 when installed, else scipy), ducc0, scipy
+    arrays: str = "numpy"  # fluid arrays: numpy (host) or torch (device tensors, torch.fft)
 
     @property
     def real(self) -> type:
@@ -40,7 +45,7 @@ def on_reset(hook) -> None:
 
 
 def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
-         fft: str = "auto", *, force: bool = False) -> BackendConfig:
+         fft: str = "auto", arrays: str = "numpy", *, force: bool = False) -> BackendConfig:
     """Initialise (or re-initialise) Taichi.
 
     A call with the same settings as the active ones is a no-op unless
@@ -59,12 +64,16 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
     if fft == "ducc0" and not _has_ducc0():
         raise ValueError("backend.fft: 'ducc0' is not installed (pip install 'ibfsi[fft]'), "
                          "or use 'auto' / 'scipy'")
-    cfg = BackendConfig(arch, precision, threads, fft)
+    if arrays not in ARRAYS:
+        raise ValueError(f"backend.arrays: {arrays!r} is not one of {', '.join(ARRAYS)}")
+    if arrays == "torch" and not _has_torch():
+        raise ValueError("backend.arrays: 'torch' needs PyTorch (pip install 'ibfsi[torch]')")
+    cfg = BackendConfig(arch, precision, threads, fft, arrays)
     if _current == cfg and not force:
         return cfg
     if (_current is not None and not force
             and (_current.arch, _current.precision, _current.threads) == (arch, precision, threads)):
-        _current = cfg  # only the FFT library changed: Taichi stays as it is
+        _current = cfg  # only the FFT library / array kind changed: Taichi stays as it is
         return cfg
     import taichi as ti
 
@@ -84,7 +93,7 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
         kwargs["cpu_max_num_threads"] = threads or (os.cpu_count() or 1)
     ti.init(**kwargs)
     _current = cfg
-    if arch != "cpu":
+    if arch != "cpu" and arrays == "numpy":
         import warnings
 
         warnings.warn(
@@ -119,6 +128,21 @@ def _has_ducc0() -> bool:
     except ImportError:
         return False
     return True
+
+
+def _has_torch() -> bool:
+    try:
+        import torch  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def torch_device() -> str:
+    """The torch device of the active Taichi arch (``backend.arrays = "torch"``): "cuda" for
+    arch cuda (or gpu), else "cpu".  Taichi takes a torch tensor as an ndarray argument in
+    place when it lives on the device the kernels run on."""
+    return "cuda" if current().arch in ("cuda", "gpu") else "cpu"
 
 
 def fft_library() -> str:

@@ -25,7 +25,14 @@ class FSIModel:
         self.grid = grid
         self.dtype = dtype
         self.cfl_limit = cfl_limit
-        self.fluid = NavierStokes(self.grid, density, viscosity, self.dtype)
+        from . import backend
+
+        if backend.current().arrays == "torch":  # device-resident fluid (ibfsi.fluid.torch_path)
+            from .fluid.torch_path import TorchNavierStokes
+
+            self.fluid = TorchNavierStokes(self.grid, density, viscosity, self.dtype)
+        else:
+            self.fluid = NavierStokes(self.grid, density, viscosity, self.dtype)
         self.state = self.fluid.new_state()
         self.t = 0.0
         self.steps = 0

@@ -280,7 +280,12 @@ class Simulation:
                 path.parent.mkdir(exist_ok=True)
                 output.write_npz(path, snapshot_arrays(m, fields))
         if due["rerun"]:
-            self.recorder.log(m, self.rows[-1] if self.rows else {}, fields)
+            try:
+                self.recorder.log(m, self.rows[-1] if self.rows else {}, fields)
+            except RuntimeError as e:   # rerun's writer failed (e.g. a full disk): stop recording
+                print(f"ibfsi: rerun recording stopped: {e}", file=sys.stderr)
+                self.recorder.abandon()
+                self.recorder = None
 
     def _finish(self, status, reason) -> dict:
         m = self.model
@@ -296,6 +301,9 @@ class Simulation:
         if status != "completed":
             # the final state may be bad (diverged) or partial: metrics describe the run so far
             summary["max_divergence"] = summary.get("max_divergence", float("nan"))
+        if status == "failed" and self.recorder is not None:   # its file may be what failed
+            self.recorder.abandon()
+            self.recorder = None
         try:
             output.write_csv(self.out / "diagnostics.csv", self.rows)
             output.write_json(self.out / "summary.json", summary)
@@ -303,6 +311,8 @@ class Simulation:
             if self.recorder is not None:
                 self.recorder.close()
         except OSError as e:   # nothing more can be written: say why on stderr, exit as failed
+            if self.recorder is not None:
+                self.recorder.abandon()
             first = summary["reason"] if status == "failed" else None
             summary.update(status="failed", reason=first or _write_failure(e, self.last_checkpoint))
             print(f"ibfsi run: failed: {summary['reason']}", file=sys.stderr)

@@ -211,13 +211,12 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
                     spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides, ntot,
                                  False)
 
-    @ti.kernel
-    def sort_points(X: ti.types.ndarray(), F: ti.types.ndarray(), blk: ti.types.ndarray(),
-                    start: ti.types.ndarray(), cursor: ti.types.ndarray(),
-                    perm: ti.types.ndarray(), Xs: ti.types.ndarray(), Fs: ti.types.ndarray(),
-                    inv_h: vreal, n: vint, nb: vint, bstrides: vint, with_f: ti.template()):
-        """Stable counting sort by block: ``start`` (block offsets, nblocks + 1), ``perm``
-        (sorted position -> point), ``Xs = X[perm]`` and, if ``with_f``, ``Fs = F[perm]``."""
+    @ti.func
+    def sort_body(X: ti.template(), F: ti.template(), blk: ti.template(), start: ti.template(),
+                  cursor: ti.template(), perm: ti.template(), Xs: ti.template(),
+                  Fs: ti.template(), inv_h, n, nb, bstrides, with_f: ti.template()):
+        """Stable counting sort by block (the loops of ``sort_points``; integer work and
+        copies only)."""
         nblocks = cursor.shape[0]
         for i in range(nblocks + 1):
             start[i] = 0
@@ -247,9 +246,68 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
                 if ti.static(with_f):
                     Fs[j, b] = F[q, b]
 
+    @ti.kernel
+    def sort_points(X: ti.types.ndarray(), F: ti.types.ndarray(), blk: ti.types.ndarray(),
+                    start: ti.types.ndarray(), cursor: ti.types.ndarray(),
+                    perm: ti.types.ndarray(), Xs: ti.types.ndarray(), Fs: ti.types.ndarray(),
+                    inv_h: vreal, n: vint, nb: vint, bstrides: vint, with_f: ti.template()):
+        """Stable counting sort by block: ``start`` (block offsets, nblocks + 1), ``perm``
+        (sorted position -> point), ``Xs = X[perm]`` and, if ``with_f``, ``Fs = F[perm]``."""
+        sort_body(X, F, blk, start, cursor, perm, Xs, Fs, inv_h, n, nb, bstrides, with_f)
+
+    # The fused kernels below put the sort and the work that follows it into one launch: a
+    # kernel runs its top-level loops one after the other, each complete before the next
+    # (CPU and GPU), so the sort's loops, then the interpolation (or the 2^d colour sweeps,
+    # each a top-level loop of its own) keep their order without a launch between them.
+    # The loop bodies are those of interpolate_sorted / spread_colour, written out in the
+    # kernel (bitwise the same results).
+
+    @ti.kernel
+    def sort_interpolate(u: ti.types.ndarray(), X: ti.types.ndarray(), blk: ti.types.ndarray(),
+                         start: ti.types.ndarray(), cursor: ti.types.ndarray(),
+                         perm: ti.types.ndarray(), Xs: ti.types.ndarray(),
+                         out: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
+                         ntot: ti.i32, nb: vint, bstrides: vint):
+        """``sort_points`` (without F) + ``interpolate_sorted``, one launch."""
+        sort_body(X, X, blk, start, cursor, perm, Xs, Xs, inv_h, n, nb, bstrides, False)
+        for i in range(Xs.shape[0]):
+            U = interp_point(u, load(Xs, i), inv_h, n, strides, ntot)
+            q = perm[i]
+            for a in ti.static(range(dim)):
+                out[q, a] = U[a]
+
+    @ti.kernel
+    def sort_spread_colour(F: ti.types.ndarray(), X: ti.types.ndarray(), blk: ti.types.ndarray(),
+                           start: ti.types.ndarray(), cursor: ti.types.ndarray(),
+                           perm: ti.types.ndarray(), Xs: ti.types.ndarray(),
+                           Fs: ti.types.ndarray(), f: ti.types.ndarray(),
+                           counter: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
+                           ntot: ti.i32, inv_vol: real, nb: vint, nbhalf: vint, bstrides: vint,
+                           nhalf: ti.i32, nworkers: ti.i32):
+        """``sort_points`` (with F) + the 2^d ``spread_colour`` sweeps, one launch
+        (``counter`` has 2^d entries, one per colour)."""
+        sort_body(X, F, blk, start, cursor, perm, Xs, Fs, inv_h, n, nb, bstrides, True)
+        for colour in ti.static(range(2 ** dim)):
+            counter[colour] = 0
+            for _w in range(nworkers):
+                while True:
+                    jb = ti.atomic_add(counter[colour], 1)
+                    if jb >= nhalf:
+                        break
+                    rem = jb
+                    bl = 0
+                    for b in ti.static(range(dim)):
+                        m = rem % nbhalf[b]
+                        rem = rem // nbhalf[b]
+                        bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
+                    for i in range(start[bl], start[bl + 1]):
+                        spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides,
+                                     ntot, False)
+
     ns = SimpleNamespace(
         interpolate=interpolate, interpolate_sorted=interpolate_sorted,
         spread_atomic=spread_atomic, spread_colour=spread_colour, sort_points=sort_points,
+        sort_interpolate=sort_interpolate, sort_spread_colour=sort_spread_colour,
         interp_point=interp_point, spread_point=spread_point, load=load,
         real=real, vreal=vreal, vint=vint)
     _cache[key] = ns
@@ -339,19 +397,40 @@ class Transfer:
 
     def _sort(self, X: np.ndarray, F: np.ndarray | None) -> dict:
         """Counting-sort the points by block; returns the scratch dict (start, perm, Xs, Fs)."""
-        npts = X.shape[0]
-        s = self._scratch
-        if s.get("n") != npts or s["Xs"].dtype != X.dtype:
-            s.clear()
-            s.update(n=npts, blk=np.empty(npts, np.int32), perm=np.empty(npts, np.int32),
-                     start=np.empty(self._nblocks + 1, np.int32),
-                     cursor=np.empty(self._nblocks, np.int32), counter=np.zeros(1, np.int32),
-                     Xs=np.empty_like(X), Fs=np.empty_like(X))
+        s = self._scratch_for(X)
         with_f = F is not None
         self._ns().sort_points(X, F if with_f else X, s["blk"], s["start"], s["cursor"],
                                s["perm"], s["Xs"], s["Fs"], self._inv_h, self._n, self._nb,
                                self._bstrides, with_f)
+        self._sorted_at(X)
         return s
+
+    def _scratch_for(self, X: np.ndarray) -> dict:
+        """The sort's scratch arrays for ``X.shape[0]`` points (allocated on first use)."""
+        s = self._scratch
+        if s.get("n") != X.shape[0] or s["Xs"].dtype != X.dtype:
+            npts = X.shape[0]
+            s.clear()
+            s.update(n=npts, blk=np.empty(npts, np.int32), perm=np.empty(npts, np.int32),
+                     start=np.empty(self._nblocks + 1, np.int32),
+                     cursor=np.empty(self._nblocks, np.int32),
+                     counter=np.zeros(2 ** self.dim, np.int32),
+                     Xs=np.empty_like(X), Fs=np.empty_like(X), X_at=np.empty_like(X),
+                     valid=False)
+        return s
+
+    def _sorted_at(self, X: np.ndarray):
+        """Record that the scratch (perm, Xs, start) now holds the sort of the points ``X``."""
+        s = self._scratch
+        np.copyto(s["X_at"], X)
+        s["valid"] = True
+
+    def _is_sorted_at(self, X: np.ndarray) -> bool:
+        """Whether the last sort was of exactly these positions (then its perm/Xs/start are
+        reused: the sort is deterministic, so this changes no result).  The integrator
+        interpolates at X^{n+1/2} right after spreading from it: one sort saved per step."""
+        s = self._scratch
+        return bool(s.get("valid")) and s["X_at"].shape == X.shape and np.array_equal(s["X_at"], X)
 
     # ------------------------------------------------------------------ API
     def interpolate(self, u: np.ndarray, X: np.ndarray,
@@ -374,8 +453,13 @@ class Transfer:
         ns = self._ns()
         args = (self._inv_h, self._n, self._strides, self._ntot)
         if self.sorts_interp():
-            s = self._sort(X, None)
-            ns.interpolate_sorted(u.reshape(-1), s["Xs"], s["perm"], out, *args)
+            s = self._scratch_for(X)
+            if self._is_sorted_at(X):
+                ns.interpolate_sorted(u.reshape(-1), s["Xs"], s["perm"], out, *args)
+            else:  # sort + interpolation in one launch
+                ns.sort_interpolate(u.reshape(-1), X, s["blk"], s["start"], s["cursor"],
+                                    s["perm"], s["Xs"], out, *args, self._nb, self._bstrides)
+                self._sorted_at(X)
         else:
             ns.interpolate(u.reshape(-1), X, out, *args)
         return out
@@ -407,15 +491,18 @@ class Transfer:
         if method == "atomic":
             ns.spread_atomic(F, X, ff, *args)
             return f
-        s = self._sort(X, F)
         if method == "sorted":
+            s = self._sort(X, F)
             ns.spread_atomic(s["Fs"], s["Xs"], ff, *args)
             return f
         nbhalf = tuple(v // 2 for v in self._nb)
         nhalf = self._nblocks // 2 ** self.dim
         cfg = backend.current()
         nworkers = 512 * (cfg.threads or os.cpu_count() or 1)
-        for colour in range(2 ** self.dim):
-            ns.spread_colour(s["Fs"], s["Xs"], ff, s["start"], s["counter"], *args, nbhalf,
-                             self._bstrides, nhalf, colour, nworkers)
+        # the sort and all 2^d colours in one launch (spread_colour per colour is the same)
+        s = self._scratch_for(X)
+        ns.sort_spread_colour(F, X, s["blk"], s["start"], s["cursor"], s["perm"], s["Xs"],
+                              s["Fs"], ff, s["counter"], *args, self._nb, nbhalf,
+                              self._bstrides, nhalf, nworkers)
+        self._sorted_at(X)
         return f

@@ -118,10 +118,10 @@ class NavierStokes:
             f = self._zero_f
         fs = self.fourier
         ps = self._stencil
-        ps.fill(state.u)
+        # ghost fill of u^n + right-hand side: one kernel launch (padded.PaddedStencil.fill_rhs)
         if not state.has_n_old:  # midpoint start-up; stores N(u^n) for the next AB2 step
-            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, 2 * self.rho / dt, self.mu,
-                   *FORWARD_EULER)
+            ps.fill_rhs(state.u, state.n_old, f, self._s, self.inv_h, self.rho, 2 * self.rho / dt,
+                        self.mu, *FORWARD_EULER)
             sh, _ = fs.stokes_solve(fs.forward(self._s, self._sh), 2 * self.rho / dt, self.mu)
             if self._u_half is None:
                 self._u_half = np.zeros_like(self._s)
@@ -129,8 +129,8 @@ class NavierStokes:
             ps.rhs_advected(u_half, state.n_old, f, self._s, self.inv_h, self.rho, self.rho / dt,
                             self.mu, *EXPLICIT_MIDPOINT)
         else:
-            ps.rhs(state.n_old, f, self._s, self.inv_h, self.rho, self.rho / dt, self.mu,
-                   *ADAMS_BASHFORTH2)
+            ps.fill_rhs(state.u, state.n_old, f, self._s, self.inv_h, self.rho, self.rho / dt,
+                        self.mu, *ADAMS_BASHFORTH2)
         state.has_n_old = True
         t1 = time.perf_counter()
         sh = fs.forward(self._s, self._sh)

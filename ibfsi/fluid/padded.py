@@ -55,6 +55,14 @@ class PaddedStencil:
       field last filled, then ``n_old <- N(u)``.
     * ``rhs_advected(uc, n_old, f, s, ...)``: the same with ``N(uc)`` in place of ``N(u)``
       (``L u`` still from ``U``), ``n_old`` left unchanged (the start-up step).
+    * ``fill_rhs(u, n_old, f, s, ...)``: ``fill(u)`` then ``rhs(...)`` in one kernel launch
+      (what the fluid step calls).
+
+    Launches: a Taichi kernel runs its top-level loops one after the other, each complete
+    before the next starts (on the CPU and on GPUs), so the ghost fill and the stencil sweep,
+    which reads the ghosts of its neighbours, can share one kernel: ``fill_rhs`` and
+    ``rhs_advected`` are one launch each (the loop bodies are the same ``ti.func``s as in the
+    separate kernels, so the results are bitwise those of ``fill`` + ``rhs``).
     """
 
     def __init__(self, cells: tuple):
@@ -62,8 +70,10 @@ class PaddedStencil:
         self.dim = len(cells)
         self._padded_shape = (self.dim,) + tuple(n + 2 * G for n in cells)
         self.U = ti.field(float, shape=self._padded_shape)
+        self._fill_rows = self._fill_func()
         self._fill = self._fill_kernel()
         self._rhs = self._rhs_kernel(self.U, store=True)
+        self._fill_and_rhs = self._rhs_kernel(self.U, store=True, fill=self.U)
         self._V = None  # ghost copy of the advecting velocity (start-up step only)
         self._rhs_advected = None
 
@@ -75,22 +85,34 @@ class PaddedStencil:
         """s = rho_over_dt u + mu/2 L u - rho (c_new N(u) - c_old n_old) + f; n_old <- N(u)."""
         self._rhs(n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old)
 
+    def fill_rhs(self, u, n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old):
+        """``fill(u)`` then ``rhs(...)``, in one kernel launch."""
+        self._fill_and_rhs(u, n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old)
+
     def rhs_advected(self, uc, n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old):
         """s = rho_over_dt u + mu/2 L u - rho (c_new N(uc) - c_old n_old) + f (``u`` the
         field last filled; ``n_old`` is only read)."""
         if self._V is None:
             self._V = ti.field(float, shape=self._padded_shape)
-            self._rhs_advected = self._rhs_kernel(self._V, store=False)
-        self._fill(uc, self._V)
-        self._rhs_advected(n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old)
+            self._rhs_advected = self._rhs_kernel(self._V, store=False, fill=self._V)
+        self._rhs_advected(uc, n_old, f, s, inv_h, rho, rho_over_dt, mu, c_new, c_old)
 
     def _fill_kernel(self):
+        fill_rows = self._fill_rows
+
+        @ti.kernel
+        def fill(u: ti.types.ndarray(), U: ti.template()):
+            fill_rows(u, U)
+
+        return fill
+
+    def _fill_func(self):
         cells, d = self.cells, self.dim
         head = cells[:-1]
         m = cells[-1]
 
-        @ti.kernel
-        def fill_rows(u: ti.types.ndarray(), U: ti.template()):
+        @ti.func
+        def fill_rows(u: ti.template(), U: ti.template()):
             """U[a, I + G] = u[a, I mod N], in rows along the last axis."""
             for P in ti.grouped(ti.ndrange(d, *[(-G, n + G) for n in head])):
                 dst = ti.Vector([P[0]] + [P[q + 1] + G for q in ti.static(range(d - 1))] + [0], ti.i32)
@@ -110,20 +132,31 @@ class PaddedStencil:
 
         return fill_rows
 
-    def _rhs_kernel(self, Uc, store: bool):
+    def _rhs_kernel(self, Uc, store: bool, fill=None):
         """The right-hand-side kernel with N from ``Uc`` (``U`` itself: the fused stencil,
-        one call per face) and L u from ``U``; ``store``: n_old <- N."""
+        one call per face) and L u from ``U``; ``store``: n_old <- N.  With ``fill`` (a ghost
+        field), the kernel takes the velocity ``src`` as its first argument and first fills
+        ``fill`` from it (``fill_rows``), then sweeps: one launch.
+
+        The sweep is written out in the kernel body, not as a ``ti.func`` taking the scalars:
+        that variant compiled to different floating-point code (s differed from the kernel
+        below in the last bit), and the default path is kept bitwise."""
         cells, d, U = self.cells, self.dim, self.U
         head = cells[:-1]
         m = cells[-1]
         nch = _chunks(cells)
         clen = m // nch
         fused = Uc is U
+        with_fill = fill is not None
+        fill_rows = self._fill_rows
+        Fill = fill if with_fill else U
 
         @ti.kernel
-        def rhs(n_old: ti.types.ndarray(), f: ti.types.ndarray(), s: ti.types.ndarray(),
-                inv_h: ti.template(), rho: float, rho_over_dt: float, mu: float,
-                c_new: float, c_old: float):
+        def fill_rhs(src: ti.types.ndarray(), n_old: ti.types.ndarray(), f: ti.types.ndarray(),
+                     s: ti.types.ndarray(), inv_h: ti.template(), rho: float,
+                     rho_over_dt: float, mu: float, c_new: float, c_old: float):
+            if ti.static(with_fill):
+                fill_rows(src, Fill)  # complete before the sweep starts (top-level loops)
             ih = ti.Vector([inv_h[b] for b in ti.static(range(d))], dt=float)
             ih2 = ih * ih
             for R in ti.grouped(ti.ndrange(*head, nch)):
@@ -141,6 +174,12 @@ class PaddedStencil:
                                    - rho * (c_new * N - c_old * n_old[a, I]) + f[a, I])
                         if ti.static(store):
                             n_old[a, I] = N
+
+        if with_fill:
+            return fill_rhs
+
+        def rhs(*args):  # no fill: ``src`` unused (the first array stands in for it)
+            fill_rhs(args[0], *args)
 
         return rhs
 

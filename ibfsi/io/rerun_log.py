@@ -87,5 +87,17 @@ class RerunRecorder:
             if isinstance(v, (int, float)) and k not in ("step",) and np.isfinite(v):
                 rec.log(f"diagnostics/{k}", rr.Scalars(float(v)))
 
-    def close(self):
-        self.rec.flush()
+    def close(self, timeout: float = 30.0):
+        """Flush the recording (bounded: a full disk must not hang the run's exit), then detach."""
+        try:
+            self.rec.flush(timeout_sec=timeout)
+        except Exception:  # noqa: BLE001 - the recording is an optional output
+            pass
+        self.abandon()
+
+    def abandon(self):
+        """Detach from the file without waiting for it (after a write failure)."""
+        try:
+            self.rec.disconnect()
+        except Exception:  # noqa: BLE001
+            pass

@@ -30,6 +30,9 @@ BASE: dict[str, dict[str, Key]] = {
         "threads": Key("int", 0, "CPU threads for Taichi and the FFT (0 = all cores)", min=0),
         "fft": Key("str", "auto", "FFT library: auto (ducc0 when installed, else scipy), ducc0, scipy",
                    choices=backend.FFT_LIBRARIES),
+        "arrays": Key("str", "numpy", "where the fluid arrays live: numpy (host arrays, FFT by "
+                      "ducc0/scipy) or torch (torch tensors on the arch's device, FFT by torch.fft; "
+                      "needs the extra ibfsi[torch])", choices=backend.ARRAYS),
         "memory_limit_gb": Key("float", None, "refuse a run whose estimated peak memory exceeds this "
                                "(default: the machine's available memory; 0 = no check)", unit="GB", min=0),
     },
