@@ -18,9 +18,13 @@ def _has_cuda() -> bool:
 
 
 def pytest_collection_modifyitems(config, items):
-    if _has_cuda():
-        return
-    skip = pytest.mark.skip(reason="needs an NVIDIA GPU (CUDA backend)")
+    """``gpu`` tests skip without an NVIDIA GPU; ``slow`` tests (the soak) run only when asked
+    for with ``-m slow``."""
+    want_slow = "slow" in (config.getoption("-m") or "")
+    skip_slow = pytest.mark.skip(reason="slow: run with -m slow")
+    skip_gpu = None if _has_cuda() else pytest.mark.skip(reason="needs an NVIDIA GPU (CUDA backend)")
     for item in items:
-        if "gpu" in item.keywords:
-            item.add_marker(skip)
+        if "slow" in item.keywords and not want_slow:
+            item.add_marker(skip_slow)
+        if skip_gpu is not None and "gpu" in item.keywords:
+            item.add_marker(skip_gpu)
