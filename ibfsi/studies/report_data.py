@@ -138,8 +138,11 @@ def dirs_of(rows) -> list[str]:
 
 
 def activation_wave_speed(r) -> float | None:
-    """Activation wave speed c_a = r pi / tau of a point (m/s)."""
+    """Activation wave speed c_a = r pi / tau of a point (m/s); None for the uniform pattern
+    (c_a infinite: it is not a point of the curves against c_a)."""
     sw = r["_sweep"]
+    if sw.case_value(r, "activation.pattern") == "uniform":
+        return None
     rad, tau = as_float(sw.case_value(r, RADIUS)), as_float(sw.case_value(r, TAU))
     if rad is None or tau is None or tau <= 0:
         return None
