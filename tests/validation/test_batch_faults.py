@@ -182,7 +182,9 @@ def test_full_disk_stops_the_run_and_keeps_the_checkpoint(tmp_path, uninterrupte
         pytest.skip("cannot mount a size-limited tmpfs here (needs root); see the injected-error test")
     try:
         out = disk / "run"
-        proc = start("run", str(TG), "--out", str(out), "--quiet", *sets(LONG))
+        # the rerun recording off: rerun-sdk 0.46's file writer can block the process forever
+        # when the disk fills (0.41 reports and returns); the run's own outputs are the subject
+        proc = start("run", str(TG), "--out", str(out), "--quiet", *sets({**LONG, "output.rerun": False}))
         wait_for(out / "checkpoint.npz", proc=proc)
         with open(disk / "filler", "wb") as fh:                # fill the disk while the run goes on
             try:
