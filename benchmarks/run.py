@@ -19,7 +19,7 @@ Measures, on this machine, in this run:
 
 ``--quick`` (CI): 2D 128^2/256^2, 3D 32^3/64^3, a short 2D bell run; it exits
 non-zero only if a same-run ratio regresses past a generous bound (step/FFT floor
-above 12, or the Taichi step under half the speed of the NumPy one), never on an
+above 12 where that floor is at least 0.5 ms, or the Taichi step under half the speed of the NumPy one), never on an
 absolute time.
 """
 
@@ -44,7 +44,10 @@ from fluid_step import measure, print_table  # noqa: E402
 
 # generous: a shared CI machine can halve either ratio; these catch a real regression
 # (e.g. a kernel that falls back to serial or to a per-step copy), not noise
-BOUNDS = {"step_over_fft_max": 12.0, "taichi_speedup_min": 0.5}
+BOUNDS = {"step_over_fft_max": 12.0, "taichi_speedup_min": 0.5,
+          # below this FFT floor the step is launch-bound (a launch costs ~0.1-0.15 ms on this
+          # CPU), so step/FFT measures launch overhead, not a regression: printed, not checked
+          "fft_floor_checked_min_s": 0.5e-3}
 
 
 def copy_bandwidth(nbytes=256 * 2 ** 20, repeats=5) -> float:
@@ -261,7 +264,8 @@ def main(argv=None):
     # ---- regression check (ratios only)
     failures = []
     for r in rows:
-        if r["step_over_fft"] > BOUNDS["step_over_fft_max"]:
+        if (r["step_over_fft"] > BOUNDS["step_over_fft_max"]
+                and r["fft_floor_s"] >= BOUNDS["fft_floor_checked_min_s"]):
             failures.append(f"{r['cells']} {r['precision']}: step/FFT floor {r['step_over_fft']:.2f} > "
                             f"{BOUNDS['step_over_fft_max']}")
         if r.get("taichi_speedup", np.inf) < BOUNDS["taichi_speedup_min"]:
