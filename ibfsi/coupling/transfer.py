@@ -195,10 +195,19 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
         Taichi's CPU range-for hands each thread one contiguous chunk of >= 512 iterations,
         so the loop runs over ``nworkers = 512 * threads`` workers that take blocks from a
         shared atomic counter (dynamic load balancing; blocks differ widely in work)."""
-        counter[0] = 0
+        colour_sweep(Fs, Xs, f, start, counter, 0, inv_h, n, strides, ntot, inv_vol, nbhalf,
+                     bstrides, nhalf, colour, nworkers)
+
+    @ti.func
+    def colour_sweep(Fs: ti.template(), Xs: ti.template(), f: ti.template(), start: ti.template(),
+                     counter: ti.template(), slot, inv_h, n, strides, ntot, inv_vol, nbhalf,
+                     bstrides, nhalf, colour, nworkers):
+        """The blocks of one colour, taken by ``nworkers`` workers from ``counter[slot]`` (the
+        loop of ``spread_colour``; inlined at a kernel's top level, so it runs in parallel)."""
+        counter[slot] = 0
         for _w in range(nworkers):
             while True:
-                jb = ti.atomic_add(counter[0], 1)
+                jb = ti.atomic_add(counter[slot], 1)
                 if jb >= nhalf:
                     break
                 rem = jb
@@ -288,21 +297,8 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
         (``counter`` has 2^d entries, one per colour)."""
         sort_body(X, F, blk, start, cursor, perm, Xs, Fs, inv_h, n, nb, bstrides, True)
         for colour in ti.static(range(2 ** dim)):
-            counter[colour] = 0
-            for _w in range(nworkers):
-                while True:
-                    jb = ti.atomic_add(counter[colour], 1)
-                    if jb >= nhalf:
-                        break
-                    rem = jb
-                    bl = 0
-                    for b in ti.static(range(dim)):
-                        m = rem % nbhalf[b]
-                        rem = rem // nbhalf[b]
-                        bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
-                    for i in range(start[bl], start[bl + 1]):
-                        spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides,
-                                     ntot, False)
+            colour_sweep(Fs, Xs, f, start, counter, colour, inv_h, n, strides, ntot, inv_vol,
+                         nbhalf, bstrides, nhalf, colour, nworkers)
 
     ns = SimpleNamespace(
         interpolate=interpolate, interpolate_sorted=interpolate_sorted,
