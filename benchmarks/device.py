@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 
 def _sync(arch):
-    import taichi as ti
+    from ibfsi.kernel_lib import ti
     import torch
 
     ti.sync()

@@ -29,7 +29,7 @@ from ibfsi.grid import Grid
 def best_times(ops, repeat: int) -> list[float]:
     """Best wall time of each op over ``repeat`` rounds; the ops are interleaved within a
     round so that a burst of load from other processes does not hit one op only."""
-    import taichi as ti
+    from ibfsi.kernel_lib import ti
 
     best = [np.inf] * len(ops)
     for fn in ops:  # warm-up (compiles)

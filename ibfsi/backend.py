@@ -1,7 +1,9 @@
-"""Taichi backend: the one and only place that calls ``ti.init``.
+"""Kernel backend: the one and only place that calls ``ti.init``.
 
 Everything else asks this module for the current precision (``real_dtype()``)
-and never initialises Taichi itself.  ``init`` may be called again in the same
+and never initialises Taichi itself.  The kernel library (Taichi, or its maintained fork
+Quadrants: ``backend.kernels``) is chosen in ``ibfsi.kernel_lib``; ``ti`` below is that
+library.  ``init`` may be called again in the same
 process with other settings (arch, precision, threads); it resets Taichi first,
 so kernels compiled for the previous settings are recompiled on next use.
 """
@@ -13,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernel_lib
+
 ARCHS = ("cpu", "cuda", "vulkan", "metal", "gpu")
 PRECISIONS = ("f64", "f32")
 FFT_LIBRARIES = ("auto", "ducc0", "scipy")
@@ -20,6 +24,7 @@ FFT_LIBRARIES = ("auto", "ducc0", "scipy")
 # "torch" (torch tensors on the Taichi arch's device, passed to the kernels as ndarray
 # arguments without copies, FFT by torch.fft: ``ibfsi.fluid.torch_path``; extra ibfsi[torch]).
 ARRAYS = ("numpy", "torch")
+KERNELS = kernel_lib.KERNELS  # "auto" (IBFSI_KERNELS, else taichi), "taichi", "quadrants"
 
 
 @dataclass(frozen=True)
@@ -29,6 +34,7 @@ class BackendConfig:
     threads: int = 0  # 0: all cores (os.cpu_count())
     fft: str = "auto"  # FFT library: auto (ducc0 when installed, else scipy), ducc0, scipy
     arrays: str = "numpy"  # fluid arrays: numpy (host) or torch (device tensors, torch.fft)
+    kernels: str = "taichi"  # the kernel library bound in this process: taichi or quadrants
 
     @property
     def real(self) -> type:
@@ -45,8 +51,9 @@ def on_reset(hook) -> None:
 
 
 def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
-         fft: str = "auto", arrays: str = "numpy", *, force: bool = False) -> BackendConfig:
-    """Initialise (or re-initialise) Taichi.
+         fft: str = "auto", arrays: str = "numpy", kernels: str = "auto", *,
+         force: bool = False) -> BackendConfig:
+    """Initialise (or re-initialise) the kernel library (Taichi or Quadrants).
 
     A call with the same settings as the active ones is a no-op unless
     ``force``.  Raises ``ValueError`` naming the allowed values on bad input.
@@ -68,14 +75,15 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
         raise ValueError(f"backend.arrays: {arrays!r} is not one of {', '.join(ARRAYS)}")
     if arrays == "torch" and not _has_torch():
         raise ValueError("backend.arrays: 'torch' needs PyTorch (pip install 'ibfsi[torch]')")
-    cfg = BackendConfig(arch, precision, threads, fft, arrays)
+    kernels = kernel_lib.select(kernels)  # ValueError naming backend.kernels on a conflict
+    cfg = BackendConfig(arch, precision, threads, fft, arrays, kernels)
     if _current == cfg and not force:
         return cfg
     if (_current is not None and not force
             and (_current.arch, _current.precision, _current.threads) == (arch, precision, threads)):
         _current = cfg  # only the FFT library / array kind changed: Taichi stays as it is
         return cfg
-    import taichi as ti
+    ti = kernel_lib.library()
 
     if _current is not None:
         for hook in _reset_hooks:

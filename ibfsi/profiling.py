@@ -5,7 +5,7 @@
     c.total, c.by_kernel   # 12, {"fill_rows": 1, "rhs": 1, ...}
 
 How: for the duration of the ``with`` block, ``taichi.lang.kernel_impl.Kernel.__call__`` (the
-entry point of every ``@ti.kernel`` launch, Taichi 1.7) is replaced by a wrapper that counts
+entry point of every ``@ti.kernel`` launch, Taichi 1.7 and Quadrants 1.3) is replaced by a wrapper that counts
 the call by the kernel's Python function name and then calls the original; on exit the
 original is put back.  Outside the block nothing is wrapped, so the default path pays nothing.
 Taichi's own ``kernel_profiler`` was not used: it times launches rather than counting them
@@ -35,7 +35,11 @@ class LaunchCount:
 @contextmanager
 def count_launches():
     """Count every Taichi kernel launch in the block (see the module docstring)."""
-    from taichi.lang import kernel_impl
+    import importlib
+
+    from . import kernel_lib
+
+    kernel_impl = importlib.import_module(f"{kernel_lib.library().__name__}.lang.kernel_impl")
 
     count = LaunchCount()
     original = kernel_impl.Kernel.__call__

@@ -46,6 +46,13 @@ from .probe import PRESSURE
 from .version import __version__
 
 
+def kernel_lib_version() -> str:
+    """Version of the bound kernel library, e.g. '1.7.4' (Taichi) or '1.3.3' (Quadrants)."""
+    from .kernel_lib import library
+
+    return ".".join(str(v) for v in getattr(library(), "__version__", ("?",)))
+
+
 class RunDirError(RuntimeError):
     pass
 
@@ -68,6 +75,13 @@ class Simulation:
         self.case = case
         self.out = Path(out_dir)
         self.resume = resume
+        from . import kernel_lib
+        from .io.case import CaseError
+
+        try:   # the kernel library, before any check below imports a kernel module
+            kernel_lib.select(case.backend.kernels)
+        except ValueError as e:
+            raise CaseError([str(e)]) from None
         from .stability import check_time_step
 
         check_time_step(case)  # before the run directory is touched
@@ -80,7 +94,7 @@ class Simulation:
             print(w, file=sys.stderr)
         self._check_run_dir(overwrite)
         be, t = case.backend, case.time
-        self.backend = backend.init(be.arch, be.precision, be.threads, be.fft, be.arrays)
+        self.backend = backend.init(be.arch, be.precision, be.threads, be.fft, be.arrays, be.kernels)
         n = max(1, math.ceil(t.t_end / t.dt - 1e-9))
         self.n_steps = n
         self.dt = t.t_end / n
@@ -142,6 +156,7 @@ class Simulation:
             "ibfsi_version": __version__,
             "git_revision": output.git_revision(),
             "taichi_arch": self.backend.arch,
+            "kernels": f"{self.backend.kernels} {kernel_lib_version()}",
             "precision": self.backend.precision,
             "threads": backend.fft_workers(),
             "fft": backend.fft_library(),

@@ -1,8 +1,13 @@
-"""Shared fixtures: Taichi is initialised once per session (cpu, f64, 2 threads)."""
+"""Shared fixtures: the kernel library (Taichi, or Quadrants with ``IBFSI_KERNELS=quadrants``)
+is initialised once per session (cpu, f64, 2 threads)."""
 
 import pytest
 
-from ibfsi import backend
+from ibfsi import backend, kernel_lib
+
+
+def pytest_report_header(config):
+    return f"ibfsi kernel library: {kernel_lib.name()} (set {kernel_lib.ENV}=taichi|quadrants)"
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-import taichi as ti
+from ..kernel_lib import ti
 
 # --------------------------------------------------------------------------- NumPy
 

@@ -37,7 +37,7 @@ import itertools
 from types import SimpleNamespace
 
 import numpy as np
-import taichi as ti
+from ..kernel_lib import ti
 
 from ..solid.mesh import simplex_volumes
 

@@ -43,7 +43,7 @@ import os
 from types import SimpleNamespace
 
 import numpy as np
-import taichi as ti
+from ..kernel_lib import ti
 
 from .. import backend
 from ..grid import Grid
@@ -52,6 +52,10 @@ from .delta import DeltaKernel, get_kernel
 METHODS = ("auto", "atomic", "sorted", "colour")
 _MIN_BLOCK = 5  # cells: the support reaches 2 cells beyond a point's cell, +1 for rounding
 _INDEX_LIMIT = 2**31 - 1
+# Stencil work (points * d * W^d) below which the CPU loops over points run serially; see
+# Transfer(serial_below=...).  Measured on 2 cores (benchmarks/launch_costs.py):
+# serial is faster up to ~1e6 in 2D and 3D (sort + interpolation and sort + colour spreading).
+SERIAL_BELOW = 1_000_000
 
 _cache: dict = {}
 
@@ -161,75 +165,113 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
     def load(X: ti.template(), q):
         return ti.Vector([X[q, b] for b in ti.static(range(dim))], dt=real)
 
-    @ti.kernel
-    def interpolate(u: ti.types.ndarray(), X: ti.types.ndarray(), out: ti.types.ndarray(),
-                    inv_h: vreal, n: vint, strides: vint, ntot: ti.i32):
-        for q in range(X.shape[0]):
-            U = interp_point(u, load(X, q), inv_h, n, strides, ntot)
+    # The grid's constants reach the kernels in two small arrays (``Transfer._geometry``):
+    # ``gi`` (int32) = n, face strides, blocks per axis nb, nb/2, block strides (d each),
+    # then ntot, blocks per colour, colour workers; ``gr`` (real) = 1/h (d), 1/h^d.  A vector
+    # argument costs ~30 us per launch in Taichi 1.7's Python layer (six of them: ~0.2 ms, as
+    # much as the work of a few thousand points), an array ~5-10 us; compile-time (template)
+    # constants would cost as little but compile the kernels again for every grid.
+
+    @ti.func
+    def geometry(gi: ti.template(), gr: ti.template()):
+        n = ti.Vector([gi[b] for b in ti.static(range(dim))], dt=ti.i32)
+        strides = ti.Vector([gi[dim + b] for b in ti.static(range(dim))], dt=ti.i32)
+        inv_h = ti.Vector([gr[b] for b in ti.static(range(dim))], dt=real)
+        return inv_h, n, strides, gi[5 * dim]
+
+    @ti.func
+    def blocks(gi: ti.template()):
+        nb = ti.Vector([gi[2 * dim + b] for b in ti.static(range(dim))], dt=ti.i32)
+        nbhalf = ti.Vector([gi[3 * dim + b] for b in ti.static(range(dim))], dt=ti.i32)
+        bstrides = ti.Vector([gi[4 * dim + b] for b in ti.static(range(dim))], dt=ti.i32)
+        return nb, nbhalf, bstrides, gi[5 * dim + 1], gi[5 * dim + 2]
+
+    @ti.func
+    def interp_loop(u: ti.template(), Xs: ti.template(), perm: ti.template(), out: ti.template(),
+                    gi: ti.template(), gr: ti.template(), permuted: ti.template(),
+                    serial: ti.template()):
+        """``out[perm[i]] = J u (Xs[i])`` (or ``out[i]`` if not ``permuted``), one top-level loop."""
+        ti.loop_config(serialize=serial)
+        for i in range(Xs.shape[0]):
+            inv_h, n, strides, ntot = geometry(gi, gr)
+            U = interp_point(u, load(Xs, i), inv_h, n, strides, ntot)
+            q = i
+            if ti.static(permuted):
+                q = perm[i]
             for a in ti.static(range(dim)):
                 out[q, a] = U[a]
+
+    @ti.kernel
+    def interpolate(u: ti.types.ndarray(), X: ti.types.ndarray(), out: ti.types.ndarray(),
+                    gi: ti.types.ndarray(), gr: ti.types.ndarray(), serial: ti.template()):
+        interp_loop(u, X, X, out, gi, gr, False, serial)
 
     @ti.kernel
     def interpolate_sorted(u: ti.types.ndarray(), Xs: ti.types.ndarray(), perm: ti.types.ndarray(),
-                           out: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
-                           ntot: ti.i32):
-        for i in range(Xs.shape[0]):
-            U = interp_point(u, load(Xs, i), inv_h, n, strides, ntot)
-            q = perm[i]
-            for a in ti.static(range(dim)):
-                out[q, a] = U[a]
+                           out: ti.types.ndarray(), gi: ti.types.ndarray(), gr: ti.types.ndarray(),
+                           serial: ti.template()):
+        interp_loop(u, Xs, perm, out, gi, gr, True, serial)
 
     @ti.kernel
     def spread_atomic(F: ti.types.ndarray(), X: ti.types.ndarray(), f: ti.types.ndarray(),
-                      inv_h: vreal, n: vint, strides: vint, ntot: ti.i32, inv_vol: real):
+                      gi: ti.types.ndarray(), gr: ti.types.ndarray(), serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for q in range(X.shape[0]):
-            spread_point(f, load(X, q), load(F, q) * inv_vol, inv_h, n, strides, ntot, True)
+            inv_h, n, strides, ntot = geometry(gi, gr)
+            spread_point(f, load(X, q), load(F, q) * gr[dim], inv_h, n, strides, ntot, True)
 
     @ti.kernel
     def spread_colour(Fs: ti.types.ndarray(), Xs: ti.types.ndarray(), f: ti.types.ndarray(),
-                      start: ti.types.ndarray(), counter: ti.types.ndarray(), inv_h: vreal,
-                      n: vint, strides: vint, ntot: ti.i32, inv_vol: real, nbhalf: vint,
-                      bstrides: vint, nhalf: ti.i32, colour: ti.i32, nworkers: ti.i32):
+                      start: ti.types.ndarray(), counter: ti.types.ndarray(),
+                      gi: ti.types.ndarray(), gr: ti.types.ndarray(), colour: ti.i32):
         """One colour: its blocks in parallel, the (sorted) points of a block serially.
 
         Taichi's CPU range-for hands each thread one contiguous chunk of >= 512 iterations,
         so the loop runs over ``nworkers = 512 * threads`` workers that take blocks from a
-        shared atomic counter (dynamic load balancing; blocks differ widely in work)."""
-        colour_sweep(Fs, Xs, f, start, counter, 0, inv_h, n, strides, ntot, inv_vol, nbhalf,
-                     bstrides, nhalf, colour, nworkers)
-
-    @ti.func
-    def colour_sweep(Fs: ti.template(), Xs: ti.template(), f: ti.template(), start: ti.template(),
-                     counter: ti.template(), slot, inv_h, n, strides, ntot, inv_vol, nbhalf,
-                     bstrides, nhalf, colour, nworkers):
-        """The blocks of one colour, taken by ``nworkers`` workers from ``counter[slot]`` (the
-        loop of ``spread_colour``; inlined at a kernel's top level, so it runs in parallel)."""
-        counter[slot] = 0
-        for _w in range(nworkers):
+        shared atomic counter (dynamic load balancing; blocks differ widely in work).  One
+        launch per colour: fusing the 2^d sweeps into one kernel would inline 2^d copies of
+        the W^d-point stencil, which took LLVM ~2.5 min to compile in 3D."""
+        counter[0] = 0
+        for _w in range(gi[5 * dim + 2]):
+            inv_h, n, strides, ntot = geometry(gi, gr)
+            nb, nbhalf, bstrides, nhalf, nworkers = blocks(gi)
+            inv_vol = gr[dim]
             while True:
-                jb = ti.atomic_add(counter[slot], 1)
+                jb = ti.atomic_add(counter[0], 1)
                 if jb >= nhalf:
                     break
-                rem = jb
-                bl = 0
-                for b in ti.static(range(dim)):
-                    m = rem % nbhalf[b]
-                    rem = rem // nbhalf[b]
-                    bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
-                for i in range(start[bl], start[bl + 1]):
-                    spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides, ntot,
-                                 False)
+                colour_block(Fs, Xs, f, start, jb, inv_h, n, strides, ntot, inv_vol, nbhalf,
+                             bstrides, colour)
+
+    @ti.func
+    def colour_block(Fs: ti.template(), Xs: ti.template(), f: ti.template(), start: ti.template(),
+                     jb, inv_h, n, strides, ntot, inv_vol, nbhalf, bstrides, colour):
+        """Spread the (sorted) points of block ``jb`` of one colour, in order, plain adds."""
+        rem = jb
+        bl = 0
+        for b in ti.static(range(dim)):
+            m = rem % nbhalf[b]
+            rem = rem // nbhalf[b]
+            bl += (2 * m + ((colour >> b) & 1)) * bstrides[b]
+        for i in range(start[bl], start[bl + 1]):
+            spread_point(f, load(Xs, i), load(Fs, i) * inv_vol, inv_h, n, strides, ntot, False)
 
     @ti.func
     def sort_body(X: ti.template(), F: ti.template(), blk: ti.template(), start: ti.template(),
                   cursor: ti.template(), perm: ti.template(), Xs: ti.template(),
-                  Fs: ti.template(), inv_h, n, nb, bstrides, with_f: ti.template()):
+                  Fs: ti.template(), gi: ti.template(), gr: ti.template(), with_f: ti.template(),
+                  serial: ti.template()):
         """Stable counting sort by block (the loops of ``sort_points``; integer work and
-        copies only)."""
+        copies only).  The loops over blocks (<= a few thousand) always run serially: a
+        parallel loop costs ~0.1 ms to dispatch on the CPU, more than their work."""
         nblocks = cursor.shape[0]
+        ti.loop_config(serialize=True)
         for i in range(nblocks + 1):
             start[i] = 0
+        ti.loop_config(serialize=serial)
         for q in range(X.shape[0]):
+            inv_h, n, strides, ntot = geometry(gi, gr)
+            nb, nbhalf, bstrides, nhalf, nworkers = blocks(gi)
             bl = 0
             for b in ti.static(range(dim)):
                 s = X[q, b] * inv_h[b]
@@ -241,7 +283,6 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
         ti.loop_config(serialize=True)
         for i in range(nblocks):
             start[i + 1] += start[i]
-        for i in range(nblocks):
             cursor[i] = start[i]
         # serial, stable; reads X, F in order (random writes are cheaper than random reads)
         ti.loop_config(serialize=True)
@@ -259,51 +300,50 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
     def sort_points(X: ti.types.ndarray(), F: ti.types.ndarray(), blk: ti.types.ndarray(),
                     start: ti.types.ndarray(), cursor: ti.types.ndarray(),
                     perm: ti.types.ndarray(), Xs: ti.types.ndarray(), Fs: ti.types.ndarray(),
-                    inv_h: vreal, n: vint, nb: vint, bstrides: vint, with_f: ti.template()):
+                    gi: ti.types.ndarray(), gr: ti.types.ndarray(), with_f: ti.template(),
+                    serial: ti.template()):
         """Stable counting sort by block: ``start`` (block offsets, nblocks + 1), ``perm``
         (sorted position -> point), ``Xs = X[perm]`` and, if ``with_f``, ``Fs = F[perm]``."""
-        sort_body(X, F, blk, start, cursor, perm, Xs, Fs, inv_h, n, nb, bstrides, with_f)
+        sort_body(X, F, blk, start, cursor, perm, Xs, Fs, gi, gr, with_f, serial)
 
     # The fused kernels below put the sort and the work that follows it into one launch: a
     # kernel runs its top-level loops one after the other, each complete before the next
     # (CPU and GPU), so the sort's loops, then the interpolation (or the 2^d colour sweeps,
     # each a top-level loop of its own) keep their order without a launch between them.
-    # The loop bodies are those of interpolate_sorted / spread_colour, written out in the
-    # kernel (bitwise the same results).
 
     @ti.kernel
     def sort_interpolate(u: ti.types.ndarray(), X: ti.types.ndarray(), blk: ti.types.ndarray(),
                          start: ti.types.ndarray(), cursor: ti.types.ndarray(),
                          perm: ti.types.ndarray(), Xs: ti.types.ndarray(),
-                         out: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
-                         ntot: ti.i32, nb: vint, bstrides: vint):
+                         out: ti.types.ndarray(), gi: ti.types.ndarray(), gr: ti.types.ndarray(),
+                         serial: ti.template()):
         """``sort_points`` (without F) + ``interpolate_sorted``, one launch."""
-        sort_body(X, X, blk, start, cursor, perm, Xs, Xs, inv_h, n, nb, bstrides, False)
-        for i in range(Xs.shape[0]):
-            U = interp_point(u, load(Xs, i), inv_h, n, strides, ntot)
-            q = perm[i]
-            for a in ti.static(range(dim)):
-                out[q, a] = U[a]
+        sort_body(X, X, blk, start, cursor, perm, Xs, Xs, gi, gr, False, serial)
+        interp_loop(u, Xs, perm, out, gi, gr, True, serial)
 
     @ti.kernel
-    def sort_spread_colour(F: ti.types.ndarray(), X: ti.types.ndarray(), blk: ti.types.ndarray(),
+    def sort_spread_serial(F: ti.types.ndarray(), X: ti.types.ndarray(), blk: ti.types.ndarray(),
                            start: ti.types.ndarray(), cursor: ti.types.ndarray(),
                            perm: ti.types.ndarray(), Xs: ti.types.ndarray(),
                            Fs: ti.types.ndarray(), f: ti.types.ndarray(),
-                           counter: ti.types.ndarray(), inv_h: vreal, n: vint, strides: vint,
-                           ntot: ti.i32, inv_vol: real, nb: vint, nbhalf: vint, bstrides: vint,
-                           nhalf: ti.i32, nworkers: ti.i32):
-        """``sort_points`` (with F) + the 2^d ``spread_colour`` sweeps, one launch
-        (``counter`` has 2^d entries, one per colour)."""
-        sort_body(X, F, blk, start, cursor, perm, Xs, Fs, inv_h, n, nb, bstrides, True)
-        for colour in ti.static(range(2 ** dim)):
-            colour_sweep(Fs, Xs, f, start, counter, colour, inv_h, n, strides, ntot, inv_vol,
-                         nbhalf, bstrides, nhalf, colour, nworkers)
+                           gi: ti.types.ndarray(), gr: ti.types.ndarray()):
+        """``sort_points`` (with F) + the 2^d colour sweeps on one thread, one launch: the
+        colours one after the other, the blocks of a colour in order; each face receives
+        the same adds in the same order as from ``spread_colour`` (the blocks of a colour
+        write disjoint faces), so the result is bitwise the same."""
+        sort_body(X, F, blk, start, cursor, perm, Xs, Fs, gi, gr, True, True)
+        ti.loop_config(serialize=True)
+        for colour in range(2 ** dim):
+            inv_h, n, strides, ntot = geometry(gi, gr)
+            nb, nbhalf, bstrides, nhalf, nworkers = blocks(gi)
+            for jb in range(nhalf):
+                colour_block(Fs, Xs, f, start, jb, inv_h, n, strides, ntot, gr[dim], nbhalf,
+                             bstrides, colour)
 
     ns = SimpleNamespace(
         interpolate=interpolate, interpolate_sorted=interpolate_sorted,
         spread_atomic=spread_atomic, spread_colour=spread_colour, sort_points=sort_points,
-        sort_interpolate=sort_interpolate, sort_spread_colour=sort_spread_colour,
+        sort_interpolate=sort_interpolate, sort_spread_serial=sort_spread_serial,
         interp_point=interp_point, spread_point=spread_point, load=load,
         real=real, vreal=vreal, vint=vint)
     _cache[key] = ns
@@ -342,10 +382,17 @@ class Transfer:
     block : target block width in cells for sorting/colouring (at least 5).  12 measured
         best on 2 CPU threads at 128^3 (8: 10-30 % slower spreading, 32: slower again);
         with many threads smaller blocks give more parallel work per colour.
+    serial_below : on the CPU, the loops over points run on one thread when the points'
+        stencil work ``n_points * d * W^d`` is below this (``None``: ``SERIAL_BELOW``).
+        A parallel loop costs ~0.1-0.15 ms to dispatch to Taichi's CPU thread pool
+        (``benchmarks/launch_costs.py`` measures the crossover), more than
+        the work of a few thousand points; the serial loops do the same operations in the
+        same order (bitwise the same results).
     """
 
     def __init__(self, grid: Grid, kernel: str = "ib4", method: str = "auto",
-                 sort_interp: bool | None = None, block: int = 12):
+                 sort_interp: bool | None = None, block: int = 12,
+                 serial_below: int | None = None):
         if method not in METHODS:
             raise ValueError(f"transfer.method: {method!r} is not one of {', '.join(METHODS)}")
         self.grid = grid
@@ -371,6 +418,8 @@ class Transfer:
         self._n = tuple(grid.cells)
         self._strides = tuple(int(np.prod(grid.cells[b + 1:])) for b in range(self.dim))
         self._ntot = grid.n_cells
+        self.serial_below = SERIAL_BELOW if serial_below is None else int(serial_below)
+        self._geom: dict = {}
         self._scratch: dict = {}
 
     # ------------------------------------------------------------------ helpers
@@ -385,6 +434,26 @@ class Transfer:
             return "atomic"
         return "colour" if self.colourable else "sorted"
 
+    def serial(self, n_points: int) -> bool:
+        """Whether loops over ``n_points`` points run serially (CPU, small stencil work)."""
+        if backend.current().arch != "cpu":
+            return False
+        return n_points * self.dim * self.kernel.support ** self.dim < self.serial_below
+
+    def _geometry(self) -> tuple[np.ndarray, np.ndarray]:
+        """The kernels' grid constants ``(gi, gr)`` (layout at ``geometry`` in ``_kernels``)
+        for the active precision and thread count, built once."""
+        cfg = backend.current()
+        key = (cfg.precision, cfg.threads)
+        if key not in self._geom:
+            nworkers = 512 * (cfg.threads or os.cpu_count() or 1)
+            nbhalf = tuple(v // 2 for v in self._nb)
+            gi = np.array(self._n + self._strides + self._nb + nbhalf + self._bstrides
+                          + (self._ntot, self._nblocks // 2 ** self.dim, nworkers), np.int32)
+            gr = np.array(self._inv_h + (1.0 / self.grid.cell_volume,), cfg.real)
+            self._geom[key] = (gi, gr)
+        return self._geom[key]
+
     def sorts_interp(self) -> bool:
         """Whether interpolation sorts the points first (``sort_interp`` resolved)."""
         if self.sort_interp is not None:
@@ -396,8 +465,8 @@ class Transfer:
         s = self._scratch_for(X)
         with_f = F is not None
         self._ns().sort_points(X, F if with_f else X, s["blk"], s["start"], s["cursor"],
-                               s["perm"], s["Xs"], s["Fs"], self._inv_h, self._n, self._nb,
-                               self._bstrides, with_f)
+                               s["perm"], s["Xs"], s["Fs"], *self._geometry(), with_f,
+                               self.serial(X.shape[0]))
         self._sorted_at(X)
         return s
 
@@ -447,14 +516,14 @@ class Transfer:
         if X.shape[0] == 0:
             return out
         ns = self._ns()
-        args = (self._inv_h, self._n, self._strides, self._ntot)
+        args = (*self._geometry(), self.serial(X.shape[0]))
         if self.sorts_interp():
             s = self._scratch_for(X)
             if self._is_sorted_at(X):
                 ns.interpolate_sorted(u.reshape(-1), s["Xs"], s["perm"], out, *args)
             else:  # sort + interpolation in one launch
                 ns.sort_interpolate(u.reshape(-1), X, s["blk"], s["start"], s["cursor"],
-                                    s["perm"], s["Xs"], out, *args, self._nb, self._bstrides)
+                                    s["perm"], s["Xs"], out, *args)
                 self._sorted_at(X)
         else:
             ns.interpolate(u.reshape(-1), X, out, *args)
@@ -481,8 +550,7 @@ class Transfer:
             return f
         ns = self._ns()
         ff = f.reshape(-1)
-        inv_vol = 1.0 / self.grid.cell_volume
-        args = (self._inv_h, self._n, self._strides, self._ntot, inv_vol)
+        args = (*self._geometry(), self.serial(X.shape[0]))
         method = self.spread_method()
         if method == "atomic":
             ns.spread_atomic(F, X, ff, *args)
@@ -491,14 +559,14 @@ class Transfer:
             s = self._sort(X, F)
             ns.spread_atomic(s["Fs"], s["Xs"], ff, *args)
             return f
-        nbhalf = tuple(v // 2 for v in self._nb)
-        nhalf = self._nblocks // 2 ** self.dim
-        cfg = backend.current()
-        nworkers = 512 * (cfg.threads or os.cpu_count() or 1)
-        # the sort and all 2^d colours in one launch (spread_colour per colour is the same)
         s = self._scratch_for(X)
-        ns.sort_spread_colour(F, X, s["blk"], s["start"], s["cursor"], s["perm"], s["Xs"],
-                              s["Fs"], ff, s["counter"], *args, self._nb, nbhalf,
-                              self._bstrides, nhalf, nworkers)
-        self._sorted_at(X)
+        gi, gr = self._geometry()
+        if self.serial(X.shape[0]):  # the sort and the 2^d colours on one thread, one launch
+            ns.sort_spread_serial(F, X, s["blk"], s["start"], s["cursor"], s["perm"], s["Xs"],
+                                  s["Fs"], ff, gi, gr)
+            self._sorted_at(X)
+        else:
+            s = self._sort(X, F)
+            for colour in range(2 ** self.dim):
+                ns.spread_colour(s["Fs"], s["Xs"], ff, s["start"], s["counter"], gi, gr, colour)
         return f

@@ -27,7 +27,7 @@ tested against is the vectorised NumPy step of ``benchmarks/numpy_reference.py``
 """
 
 
-import taichi as ti
+from ..kernel_lib import ti
 
 
 @ti.func

@@ -5,7 +5,7 @@ evaluated on a ghost-padded copy of the velocity by ``padded.PaddedStencil``.
 """
 
 
-import taichi as ti
+from ..kernel_lib import ti
 
 
 @ti.func

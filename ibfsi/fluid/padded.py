@@ -23,7 +23,7 @@ One stencil object per grid shape and precision, cached here and dropped when Ta
 
 import math
 
-import taichi as ti
+from ..kernel_lib import ti
 
 from .. import backend
 from .convection import momentum_terms_at

@@ -7,7 +7,7 @@ NumPy passes (divergence, phi, projection, viscous division, pressure) into one.
 with the 1D symbols D_a, G_a depending only on the wavenumber along axis a (see fourier.py).
 """
 
-import taichi as ti
+from ..kernel_lib import ti
 
 
 @ti.func

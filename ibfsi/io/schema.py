@@ -33,6 +33,9 @@ BASE: dict[str, dict[str, Key]] = {
         "arrays": Key("str", "numpy", "where the fluid arrays live: numpy (host arrays, FFT by "
                       "ducc0/scipy) or torch (torch tensors on the arch's device, FFT by torch.fft; "
                       "needs the extra ibfsi[torch])", choices=backend.ARRAYS),
+        "kernels": Key("str", "auto", "kernel library: taichi, quadrants (its maintained fork; extra "
+                       "ibfsi[quadrants]) or auto (the environment variable IBFSI_KERNELS, else taichi)",
+                       choices=backend.KERNELS),
         "memory_limit_gb": Key("float", None, "refuse a run whose estimated peak memory exceeds this "
                                "(default: the machine's available memory; 0 = no check)", unit="GB", min=0),
     },

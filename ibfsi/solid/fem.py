@@ -14,11 +14,17 @@ accumulates into the nodal array with atomic adds.
 
 # No "from __future__ import annotations": Taichi reads the kernel annotations as objects.
 import numpy as np
-import taichi as ti
+from ..kernel_lib import ti
 
 from .. import backend
 from .materials import J_FLOOR, ActiveFibre, NeoHookean, active_fibre_pk1, neo_hookean_pk1
 from .mesh import SolidMesh
+
+# Elements below which the CPU assembles serially.  Measured on 2 cores (bell meshes,
+# ElasticForces.nodal_forces, parallel / serial): 2D 2080 el 445/164 us, 8240 el 1118/499 us,
+# 35952 el 1941/1635 us; 3D 5208 el 1409/395 us, 24720 el 2473/1382 us, 80064 el 5073/4327 us
+# (the parallel loop pays ~0.1 ms of dispatch and compare-and-swap atomic adds).
+SERIAL_BELOW_ELEMENTS = 100_000
 
 
 @ti.kernel
@@ -26,10 +32,13 @@ def _assemble_elastic_forces(x: ti.types.ndarray(), cells: ti.types.ndarray(),
                              Dm_inv: ti.types.ndarray(), volumes: ti.types.ndarray(),
                              fibres: ti.types.ndarray(), tension: ti.types.ndarray(),
                              mu: float, lam: float, J_floor: float,
-                             force: ti.types.ndarray(), J: ti.types.ndarray(), d: ti.template()):
+                             force: ti.types.ndarray(), J: ti.types.ndarray(), d: ti.template(),
+                             serial: ti.template()):
+    ti.loop_config(serialize=serial)
     for a in range(force.shape[0]):
         for c in ti.static(range(d)):
             force[a, c] = 0.0
+    ti.loop_config(serialize=serial)
     for e in range(cells.shape[0]):
         i0 = cells[e, 0]
         Ds = ti.Matrix.zero(float, d, d)
@@ -82,6 +91,9 @@ class ElasticForces:
         self.volumes = np.ascontiguousarray(mesh.volumes, dtype=dtype)
         self.fibres = np.ascontiguousarray(f0, dtype=dtype)
         self.J = np.ones(n_el, dtype=dtype)
+        # small meshes assemble on one thread: a parallel loop costs ~0.1 ms to dispatch on
+        # the CPU (the serial sum differs from the parallel one at round-off: atomic adds)
+        self.serial = backend.current().arch == "cpu" and n_el < SERIAL_BELOW_ELEMENTS
         self._no_tension = np.zeros(n_el, dtype=dtype)
 
     def zeros(self) -> np.ndarray:
@@ -113,7 +125,8 @@ class ElasticForces:
             raise ValueError(f"ElasticForces: out must be a C-contiguous {self.dtype.__name__} array {shape}")
         _assemble_elastic_forces(x, self.cells, self.Dm_inv, self.volumes, self.fibres,
                                  self._tension(tension), self.material.shear_modulus,
-                                 self.material.lame_lambda, self.J_floor, out, self.J, self.dim)
+                                 self.material.lame_lambda, self.J_floor, out, self.J, self.dim,
+                                 self.serial)
         return float(self.J.min())
 
     def energy(self, x, tension=None) -> float:

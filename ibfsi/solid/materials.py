@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import taichi as ti
+from ..kernel_lib import ti
 
 # Kernels replace J by max(J, J_FLOOR) inside ln and 1/J, so inverted elements give large
 # but finite stresses; the caller detects inversion from min J and stops.

@@ -16,9 +16,9 @@ random shifts:
 
 import numpy as np
 import pytest
-import taichi as ti
 
 from ibfsi.coupling.delta import KERNELS, delta_h, get_kernel
+from ibfsi.kernel_lib import ti
 
 NAMES = list(KERNELS)
 BREAKS = {"ib4": [1.0], "ib3": [0.5], "bspline3": [1.0]}

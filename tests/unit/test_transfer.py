@@ -31,7 +31,7 @@ from scipy.spatial import cKDTree
 from ibfsi import backend
 from ibfsi.coupling.delta import KERNELS
 from ibfsi.coupling.points import TransferPoints, barycentric_points, simplex_volumes
-from ibfsi.coupling.transfer import Transfer
+from ibfsi.coupling.transfer import SERIAL_BELOW, Transfer
 from ibfsi.grid import Grid
 
 GRIDS = {2: Grid((16, 12), (1.0, 0.8)), 3: Grid((12, 10, 14), (1.0, 0.9, 1.2))}
@@ -114,6 +114,37 @@ def test_methods_agree_and_colour_is_deterministic(cells):
     U1 = Transfer(grid, sort_interp=True, block=5).interpolate(u, X)
     U2 = Transfer(grid, sort_interp=False).interpolate(u, X)
     assert np.array_equal(U1, U2)  # same arithmetic per point, only the traversal differs
+
+
+@pytest.mark.parametrize("cells", [(40, 30), (20, 15, 25)])
+@pytest.mark.parametrize("method", ["colour", "sorted", "atomic"])
+def test_serial_loops_are_bitwise_the_parallel_ones(cells, method):
+    """Small point sets run their loops on one thread (``serial_below``: a parallel loop costs
+    ~0.1 ms to dispatch on the CPU).  The serial colour sweep visits the colours, and the blocks
+    of a colour, in the order that makes every face receive the same adds in the same order as
+    the parallel one, so spreading is bitwise equal; interpolation does the same arithmetic per
+    point.  (Atomic spreading is only equal to round-off: its parallel order varies.)"""
+    dim = len(cells)
+    grid = Grid(cells, (1.0, 0.8, 1.1)[:dim])
+    rng = np.random.default_rng(5)
+    X = random_points(rng, grid, 3000)
+    X[:1500] = 0.3 + 0.05 * rng.standard_normal((1500, dim))
+    F = rng.standard_normal((3000, dim))
+    u = rng.standard_normal(grid.vector_shape)
+    par = Transfer(grid, method=method, block=5, serial_below=0)
+    ser = Transfer(grid, method=method, block=5, serial_below=10**12)
+    assert not par.serial(3000) and ser.serial(3000)
+    fp, fs = par.spread(F, X), ser.spread(F, X)
+    if method == "colour":
+        assert np.array_equal(fp, fs)
+    else:
+        assert np.abs(fp - fs).max() < 1e-13 * np.abs(fp).max()
+    for T in (par, ser):
+        T._scratch["valid"] = False     # sort + interpolate, then interpolate the sorted points
+    Ip, Is = par.interpolate(u, X), ser.interpolate(u, X)
+    assert np.array_equal(Ip, Is)
+    assert np.array_equal(par.interpolate(u, X), ser.interpolate(u, X))
+    assert Transfer(grid).serial_below == SERIAL_BELOW
 
 
 @pytest.mark.parametrize("kernel", KERNEL_NAMES)

@@ -1,0 +1,96 @@
+"""The kernel library: Taichi (the default) or Quadrants, chosen once per process.
+
+Every kernel module writes ``from ..kernel_lib import ti`` instead of ``import taichi as ti``.
+Quadrants (PyPI ``quadrants``, extra ``ibfsi[quadrants]``) is a maintained fork of Taichi
+1.7 that runs the same kernel language (``@ti.kernel``, ``ti.func``, ``ti.static``,
+``ti.grouped``, ``ti.types.ndarray``), so the kernels are written once for both.
+
+A ``@ti.kernel`` is bound to its library when its module is imported, so the library is fixed
+at the first ``from ..kernel_lib import ti`` of the process.  Which one:
+
+1. ``select(name)`` called before that (``backend.init`` does it for ``backend.kernels``, and
+   ``ibfsi run`` calls it right after reading the case, before any kernel module is imported);
+2. else the environment variable ``IBFSI_KERNELS`` (``taichi`` | ``quadrants``), which is how
+   the whole test suite runs under Quadrants: ``IBFSI_KERNELS=quadrants pytest``;
+3. else ``taichi``.
+
+Asking for the other library after the kernels are bound is an error that says so: a Python
+process cannot hold kernels of both.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+
+LIBRARIES = ("taichi", "quadrants")
+KERNELS = ("auto",) + LIBRARIES   # the values of backend.kernels ("auto": as chosen above)
+ENV = "IBFSI_KERNELS"
+_PIP = {"taichi": "pip install taichi", "quadrants": "pip install 'ibfsi[quadrants]'"}
+
+_selected: str | None = None   # set by select() before the library is bound
+_module = None                 # the bound library (taichi or quadrants module)
+
+
+def _from_env() -> str:
+    name = os.environ.get(ENV, "").strip().lower() or "taichi"
+    if name not in LIBRARIES:
+        raise ValueError(f"{ENV}={name!r} is not one of {', '.join(LIBRARIES)}")
+    return name
+
+
+def available(name: str) -> bool:
+    """Whether the library ``name`` can be imported (without importing it)."""
+    return importlib.util.find_spec(name) is not None
+
+
+def bound() -> str | None:
+    """The library the kernels are bound to, or None while no kernel module is imported."""
+    return None if _module is None else _module.__name__.split(".")[0]
+
+
+def name() -> str:
+    """The library in use (bound or, if not yet bound, the one that will be)."""
+    return bound() or _selected or _from_env()
+
+
+def resolve(kernels: str) -> str:
+    """The library that ``backend.kernels = kernels`` means in this process."""
+    if kernels not in KERNELS:
+        raise ValueError(f"backend.kernels: {kernels!r} is not one of {', '.join(KERNELS)}")
+    return name() if kernels == "auto" else kernels
+
+
+def select(kernels: str) -> str:
+    """Choose the library for this process (``backend.kernels``); returns its name.
+
+    Raises ``ValueError`` naming the key when the library is not installed, or when the
+    kernels are already bound to the other one."""
+    global _selected
+    lib = resolve(kernels)
+    current = bound()
+    if current is not None and current != lib:
+        raise ValueError(
+            f"backend.kernels: {lib!r} was asked for, but this Python process already bound its "
+            f"kernels to {current!r} (a process holds one kernel library); run it in a new "
+            f"process (ibfsi run does), or start Python with {ENV}={lib}")
+    if not available(lib):
+        raise ValueError(f"backend.kernels: {lib!r} is not installed ({_PIP[lib]})")
+    _selected = lib
+    return lib
+
+
+def library():
+    """The kernel library module, importing (binding) it on first use."""
+    global _module
+    if _module is None:
+        _module = importlib.import_module(name())
+    return _module
+
+
+def __getattr__(attr: str):
+    # ``from ibfsi.kernel_lib import ti`` binds the library (PEP 562 module __getattr__).
+    if attr == "ti":
+        return library()
+    raise AttributeError(f"module {__name__!r} has no attribute {attr!r}")
