@@ -13,6 +13,8 @@ interleaved, best of ``--repeat`` rounds:
   2D (256^2) and 3D (64^3), points in a blob as in a body;
 * FE forces (``ibfsi.solid.fem``): the bell meshes at several sizes, parallel vs serial.
 
+* the whole bell step (``bell_turn_2d`` at 256^2 and 512^2, ``bell_turn_3d`` at 64^3) with
+  the thresholds in use vs every loop parallel, and its launches per step;
 * launches: 8 small serial kernels called one by one (NumPy arrays, as ibfsi passes them;
   and ``ti.ndarray``) vs the same 8 dispatched as one compiled ``ti.graph``.  A graph takes
   only ``ti.ndarray`` / scalars as arguments (Taichi 1.7 refuses NumPy arrays and torch
@@ -163,11 +165,51 @@ def fem(repeat):
     return rows
 
 
+def whole_step(repeat, with_3d):
+    """The bell step (fluid + IB + FE) with the serial thresholds in use vs every loop
+    parallel (``serial_below = 0``, FE parallel), in one process, alternating."""
+    from ibfsi.build import build_model
+    from ibfsi.io.case import load_case
+    from ibfsi.profiling import launches_per_step
+
+    root = Path(__file__).resolve().parents[1] / "cases"
+    cases = [("bell_turn_2d 256^2", "bell_turn_2d", {}),
+             ("bell_turn_2d 512^2", "bell_turn_2d", {"grid.cells": [512, 512], "time.dt": 2.5e-4})]
+    if with_3d:
+        cases.append(("bell_turn_3d 64^3", "bell_turn_3d", {}))
+    rows = []
+    for label, name, ov in cases:
+        case = load_case(root / f"{name}.toml", ov)
+        m = build_model(case)
+        dt = case.time.dt
+        T, fe = m.body.transfer.transfer, m.body.forces
+        chosen = (dict(T.serial_below), fe.serial)
+
+        def configure(serial):
+            T.serial_below = chosen[0] if serial else {k: 0 for k in chosen[0]}
+            fe.serial = chosen[1] if serial else False
+
+        def step(serial):
+            configure(serial)
+            m.step(dt)
+
+        t_par, t_ser = best([lambda: step(False), lambda: step(True)], repeat)
+        configure(True)
+        n_ser = launches_per_step(lambda: m.step(dt)).total
+        configure(False)
+        n_par = launches_per_step(lambda: m.step(dt)).total
+        configure(True)
+        rows.append({"what": label, "size": m.body.mesh.n_nodes, "parallel_us": t_par * 1e6,
+                     "serial_us": t_ser * 1e6, "launches_parallel": n_par, "launches_serial": n_ser})
+    return rows
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--json")
+    p.add_argument("--no-3d", action="store_true", help="skip the 3D bell step")
     a = p.parse_args(argv)
     backend.init("cpu", "f64", a.threads)
     from ibfsi.coupling.transfer import SERIAL_BELOW
@@ -175,8 +217,9 @@ def main(argv=None):
 
     launches = graph_launches(a.repeat)
     rows = dispatch(a.repeat) + transfer(a.repeat) + fem(a.repeat)
+    steps = whole_step(a.repeat, not a.no_3d)
     print(f"# serial vs parallel CPU loops, {a.threads} threads, f64, best of {a.repeat} rounds")
-    print(f"# in use: transfer.SERIAL_BELOW = {SERIAL_BELOW:.0e} (stencil work n d W^d), "
+    print(f"# in use: transfer.SERIAL_BELOW = {SERIAL_BELOW} (stencil work n d W^d), "
           f"fem.SERIAL_BELOW_ELEMENTS = {SERIAL_BELOW_ELEMENTS:.0e}")
     print(f"{'what':<26} {'size':>8} {'work':>9} {'parallel us':>12} {'serial us':>10} {'ser/par':>8}")
     for r in rows:
@@ -184,12 +227,17 @@ def main(argv=None):
         work = f"{r['work']:.1e}" if "work" in r else ""
         print(f"{r['what']:<26} {r['size']:>8} {work:>9} {r['parallel_us']:>12.0f} "
               f"{r['serial_us']:>10.0f} {r['serial_over_parallel']:>8.2f}")
+    print("\n# whole step: thresholds in use ('serial') vs every loop parallel")
+    print(f"{'case':<26} {'nodes':>8} {'parallel ms':>12} {'in use ms':>10} {'ratio':>7} {'launches':>10}")
+    for r in steps:
+        print(f"{r['what']:<26} {r['size']:>8} {r['parallel_us'] / 1e3:>12.2f} {r['serial_us'] / 1e3:>10.2f} "
+              f"{r['serial_us'] / r['parallel_us']:>7.2f} {r['launches_parallel']:>4.0f} -> {r['launches_serial']:.0f}")
     print("\n# launches (serial kernels over 1000 values)")
     for r in launches:
         print(f"{r['what']:<26} {r['parallel_us']:>10.0f} us  ({r['parallel_us'] / 8:.1f} us per kernel)")
     if a.json:
-        Path(a.json).write_text(json.dumps({"threads": a.threads, "rows": rows, "launches": launches},
-                                           indent=1))
+        Path(a.json).write_text(json.dumps({"threads": a.threads, "rows": rows, "launches": launches,
+                                            "whole_step": steps}, indent=1))
 
 
 if __name__ == "__main__":

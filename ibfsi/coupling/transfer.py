@@ -52,10 +52,12 @@ from .delta import DeltaKernel, get_kernel
 METHODS = ("auto", "atomic", "sorted", "colour")
 _MIN_BLOCK = 5  # cells: the support reaches 2 cells beyond a point's cell, +1 for rounding
 _INDEX_LIMIT = 2**31 - 1
-# Stencil work (points * d * W^d) below which the CPU loops over points run serially; see
-# Transfer(serial_below=...).  Measured on 2 cores (benchmarks/launch_costs.py):
-# serial is faster up to ~1e6 in 2D and 3D (sort + interpolation and sort + colour spreading).
-SERIAL_BELOW = 1_000_000
+# Stencil work (points * d * W^d) below which the CPU loops over points run serially, per
+# operation; see Transfer(serial_below=...).  Measured on 2 cores (benchmarks/launch_costs.py,
+# serial/parallel time): sort + interpolation 0.52 (2D, 3.2e4), 0.95 (2D, 3.2e5), 1.40 (2D,
+# 9.6e5), 0.99 (3D, 1.9e6), 1.47 (3D, 5.8e6); sort + colour spreading 0.17 (2D, 3.2e4), 0.82
+# (2D, 9.6e5), 0.52 (3D, 1.9e6), 0.69 (3D, 5.8e6).
+SERIAL_BELOW = {"interpolate": 400_000, "spread": 5_000_000}
 
 _cache: dict = {}
 
@@ -383,7 +385,8 @@ class Transfer:
         best on 2 CPU threads at 128^3 (8: 10-30 % slower spreading, 32: slower again);
         with many threads smaller blocks give more parallel work per colour.
     serial_below : on the CPU, the loops over points run on one thread when the points'
-        stencil work ``n_points * d * W^d`` is below this (``None``: ``SERIAL_BELOW``).
+        stencil work ``n_points * d * W^d`` is below this (``None``: ``SERIAL_BELOW``, one
+        threshold for interpolation and one for spreading).
         A parallel loop costs ~0.1-0.15 ms to dispatch to Taichi's CPU thread pool
         (``benchmarks/launch_costs.py`` measures the crossover), more than
         the work of a few thousand points; the serial loops do the same operations in the
@@ -418,7 +421,8 @@ class Transfer:
         self._n = tuple(grid.cells)
         self._strides = tuple(int(np.prod(grid.cells[b + 1:])) for b in range(self.dim))
         self._ntot = grid.n_cells
-        self.serial_below = SERIAL_BELOW if serial_below is None else int(serial_below)
+        self.serial_below = (dict(SERIAL_BELOW) if serial_below is None else
+                             {op: int(serial_below) for op in SERIAL_BELOW})
         self._geom: dict = {}
         self._scratch: dict = {}
 
@@ -434,11 +438,12 @@ class Transfer:
             return "atomic"
         return "colour" if self.colourable else "sorted"
 
-    def serial(self, n_points: int) -> bool:
-        """Whether loops over ``n_points`` points run serially (CPU, small stencil work)."""
+    def serial(self, n_points: int, op: str) -> bool:
+        """Whether ``op`` ("interpolate" or "spread") of ``n_points`` points runs its loops
+        serially (CPU, small stencil work)."""
         if backend.current().arch != "cpu":
             return False
-        return n_points * self.dim * self.kernel.support ** self.dim < self.serial_below
+        return n_points * self.dim * self.kernel.support ** self.dim < self.serial_below[op]
 
     def _geometry(self) -> tuple[np.ndarray, np.ndarray]:
         """The kernels' grid constants ``(gi, gr)`` (layout at ``geometry`` in ``_kernels``)
@@ -466,7 +471,7 @@ class Transfer:
         with_f = F is not None
         self._ns().sort_points(X, F if with_f else X, s["blk"], s["start"], s["cursor"],
                                s["perm"], s["Xs"], s["Fs"], *self._geometry(), with_f,
-                               self.serial(X.shape[0]))
+                               self.serial(X.shape[0], "spread"))
         self._sorted_at(X)
         return s
 
@@ -516,7 +521,7 @@ class Transfer:
         if X.shape[0] == 0:
             return out
         ns = self._ns()
-        args = (*self._geometry(), self.serial(X.shape[0]))
+        args = (*self._geometry(), self.serial(X.shape[0], "interpolate"))
         if self.sorts_interp():
             s = self._scratch_for(X)
             if self._is_sorted_at(X):
@@ -550,7 +555,7 @@ class Transfer:
             return f
         ns = self._ns()
         ff = f.reshape(-1)
-        args = (*self._geometry(), self.serial(X.shape[0]))
+        args = (*self._geometry(), self.serial(X.shape[0], "spread"))
         method = self.spread_method()
         if method == "atomic":
             ns.spread_atomic(F, X, ff, *args)
@@ -561,7 +566,7 @@ class Transfer:
             return f
         s = self._scratch_for(X)
         gi, gr = self._geometry()
-        if self.serial(X.shape[0]):  # the sort and the 2^d colours on one thread, one launch
+        if self.serial(X.shape[0], "spread"):  # the sort and the 2^d colours on one thread, one launch
             ns.sort_spread_serial(F, X, s["blk"], s["start"], s["cursor"], s["perm"], s["Xs"],
                                   s["Fs"], ff, gi, gr)
             self._sorted_at(X)

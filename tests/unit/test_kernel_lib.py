@@ -63,5 +63,8 @@ def test_quadrants_run_matches_taichi(tmp_path):
     assert b["kernels"] == "quadrants" and a["kernels"] == "taichi"
     floats = [k for k, v in a.items() if isinstance(v, float) and "wall" not in k]
     assert len(floats) > 10
+    worst = max(abs(b[k] - a[k]) / max(abs(a[k]), 1e-300) for k in floats)
+    print(f"Quadrants vs Taichi, bell_turn_2d 4 steps: {len(floats)} summary values, "
+          f"max relative difference {worst:.1e}")
     for k in floats:
         assert b[k] == pytest.approx(a[k], rel=1e-12, abs=1e-300), k

@@ -133,7 +133,7 @@ def test_serial_loops_are_bitwise_the_parallel_ones(cells, method):
     u = rng.standard_normal(grid.vector_shape)
     par = Transfer(grid, method=method, block=5, serial_below=0)
     ser = Transfer(grid, method=method, block=5, serial_below=10**12)
-    assert not par.serial(3000) and ser.serial(3000)
+    assert not par.serial(3000, "spread") and ser.serial(3000, "interpolate")
     fp, fs = par.spread(F, X), ser.spread(F, X)
     if method == "colour":
         assert np.array_equal(fp, fs)
