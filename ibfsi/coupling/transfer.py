@@ -310,8 +310,8 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
 
     # The fused kernels below put the sort and the work that follows it into one launch: a
     # kernel runs its top-level loops one after the other, each complete before the next
-    # (CPU and GPU), so the sort's loops, then the interpolation (or the 2^d colour sweeps,
-    # each a top-level loop of its own) keep their order without a launch between them.
+    # (CPU and GPU), so the sort's loops, then the interpolation (or, serially, the 2^d
+    # colour sweeps) keep their order without a launch between them.
 
     @ti.kernel
     def sort_interpolate(u: ti.types.ndarray(), X: ti.types.ndarray(), blk: ti.types.ndarray(),
