@@ -39,7 +39,7 @@ def worker(threads: int, with_3d: bool) -> None:
 
     backend.init("cpu", "f64", threads)
     ti = kernel_lib.ti
-    res = {"library": kernel_lib.bound(), "version": ".".join(map(str, ti.__version__))}
+    res = {"library": kernel_lib.bound(), "version": kernel_lib.version()}
 
     @ti.kernel
     def empty():

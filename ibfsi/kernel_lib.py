@@ -9,7 +9,7 @@ A ``@ti.kernel`` is bound to its library when its module is imported, so the lib
 at the first ``from ..kernel_lib import ti`` of the process.  Which one:
 
 1. ``select(name)`` called before that (``backend.init`` does it for ``backend.kernels``, and
-   ``ibfsi run`` calls it right after reading the case, before any kernel module is imported);
+   ``Simulation`` does it first thing, before any check imports a kernel module);
 2. else the environment variable ``IBFSI_KERNELS`` (``taichi`` | ``quadrants``), which is how
    the whole test suite runs under Quadrants: ``IBFSI_KERNELS=quadrants pytest``;
 3. else ``taichi``.
@@ -87,6 +87,11 @@ def library():
     if _module is None:
         _module = importlib.import_module(name())
     return _module
+
+
+def version() -> str:
+    """Version of the bound library, e.g. '1.7.4' (Taichi) or '1.3.3' (Quadrants)."""
+    return ".".join(str(v) for v in getattr(library(), "__version__", ("?",)))
 
 
 def __getattr__(attr: str):

@@ -37,20 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import backend
+from . import backend, kernel_lib
 from . import schedules as sched
 from .io import output
 from .io.case import Case, loads_case
 from .output_fields import OutputFields
 from .probe import PRESSURE
 from .version import __version__
-
-
-def kernel_lib_version() -> str:
-    """Version of the bound kernel library, e.g. '1.7.4' (Taichi) or '1.3.3' (Quadrants)."""
-    from .kernel_lib import library
-
-    return ".".join(str(v) for v in getattr(library(), "__version__", ("?",)))
 
 
 class RunDirError(RuntimeError):
@@ -75,7 +68,6 @@ class Simulation:
         self.case = case
         self.out = Path(out_dir)
         self.resume = resume
-        from . import kernel_lib
         from .io.case import CaseError
 
         try:   # the kernel library, before any check below imports a kernel module
@@ -156,7 +148,7 @@ class Simulation:
             "ibfsi_version": __version__,
             "git_revision": output.git_revision(),
             "taichi_arch": self.backend.arch,
-            "kernels": f"{self.backend.kernels} {kernel_lib_version()}",
+            "kernels": f"{self.backend.kernels} {kernel_lib.version()}",
             "precision": self.backend.precision,
             "threads": backend.fft_workers(),
             "fft": backend.fft_library(),

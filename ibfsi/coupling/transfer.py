@@ -70,8 +70,6 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
     real = ti.f64 if precision == "f64" else ti.f32
     W = kern.support
     weights = kern.weights_ti
-    vreal = ti.types.vector(dim, real)
-    vint = ti.types.vector(dim, ti.i32)
     # all axes but the last in an unrolled outer loop (W^(d-1) <= 16 entries), the last
     # (contiguous) axis in an unrolled inner loop of W.
     outer = tuple(itertools.product(range(W), repeat=dim - 1))
@@ -347,7 +345,7 @@ def _kernels(dim: int, kern: DeltaKernel, precision: str) -> SimpleNamespace:
         spread_atomic=spread_atomic, spread_colour=spread_colour, sort_points=sort_points,
         sort_interpolate=sort_interpolate, sort_spread_serial=sort_spread_serial,
         interp_point=interp_point, spread_point=spread_point, load=load,
-        real=real, vreal=vreal, vint=vint)
+        real=real)
     _cache[key] = ns
     return ns
 
@@ -484,7 +482,7 @@ class Transfer:
             s.update(n=npts, blk=np.empty(npts, np.int32), perm=np.empty(npts, np.int32),
                      start=np.empty(self._nblocks + 1, np.int32),
                      cursor=np.empty(self._nblocks, np.int32),
-                     counter=np.zeros(2 ** self.dim, np.int32),
+                     counter=np.zeros(1, np.int32),
                      Xs=np.empty_like(X), Fs=np.empty_like(X), X_at=np.empty_like(X),
                      valid=False)
         return s
@@ -555,18 +553,16 @@ class Transfer:
             return f
         ns = self._ns()
         ff = f.reshape(-1)
-        args = (*self._geometry(), self.serial(X.shape[0], "spread"))
+        gi, gr = self._geometry()
+        serial = self.serial(X.shape[0], "spread")
         method = self.spread_method()
         if method == "atomic":
-            ns.spread_atomic(F, X, ff, *args)
-            return f
-        if method == "sorted":
+            ns.spread_atomic(F, X, ff, gi, gr, serial)
+        elif method == "sorted":
             s = self._sort(X, F)
-            ns.spread_atomic(s["Fs"], s["Xs"], ff, *args)
-            return f
-        s = self._scratch_for(X)
-        gi, gr = self._geometry()
-        if self.serial(X.shape[0], "spread"):  # the sort and the 2^d colours on one thread, one launch
+            ns.spread_atomic(s["Fs"], s["Xs"], ff, gi, gr, serial)
+        elif serial:  # colour: the sort and the 2^d colours on one thread, one launch
+            s = self._scratch_for(X)
             ns.sort_spread_serial(F, X, s["blk"], s["start"], s["cursor"], s["perm"], s["Xs"],
                                   s["Fs"], ff, gi, gr)
             self._sorted_at(X)
