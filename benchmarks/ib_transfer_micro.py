@@ -26,8 +26,9 @@ from ibfsi import backend
 from ibfsi.grid import Grid
 
 
-def best_times(ops, repeat: int) -> list[float]:
-    """Best wall time of each op over ``repeat`` rounds; the ops are interleaved within a
+def best_times(ops, repeat: int, calls: int = 1) -> list[float]:
+    """Best wall time of each op over ``repeat`` rounds (per call: the mean of ``calls``
+    back-to-back calls, for ops of a few microseconds); the ops are interleaved within a
     round so that a burst of load from other processes does not hit one op only."""
     from ibfsi.kernel_lib import ti
 
@@ -38,9 +39,10 @@ def best_times(ops, repeat: int) -> list[float]:
     for _ in range(repeat):
         for i, fn in enumerate(ops):
             t0 = time.perf_counter()
-            fn()
+            for _ in range(calls):
+                fn()
             ti.sync()
-            best[i] = min(best[i], time.perf_counter() - t0)
+            best[i] = min(best[i], (time.perf_counter() - t0) / calls)
     return best
 
 

@@ -31,28 +31,20 @@ cores can see where its crossover lies.
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from ib_transfer_micro import best_times  # noqa: E402
 from ibfsi import backend  # noqa: E402
 
 
 def best(ops, repeat):
-    for fn in ops:
-        fn()
-    out = [np.inf] * len(ops)
-    for _ in range(repeat):
-        for i, fn in enumerate(ops):
-            n = 5
-            t0 = time.perf_counter()
-            for _ in range(n):
-                fn()
-            out[i] = min(out[i], (time.perf_counter() - t0) / n)
-    return out
+    """Best of ``repeat`` interleaved rounds, each the mean of 5 calls (``best_times``)."""
+    return best_times(ops, repeat, calls=5)
 
 
 def dispatch(repeat):
