@@ -62,7 +62,7 @@ def point_row(pdir: Path) -> dict | None:
     body = case["body"]
     spacing = body.get("mesh_spacing") or dx / 2
     return {"point": f"{pdir.parent.parent.name}/{pdir.name}", "status": summ.get("status", "running"),
-            "cells": g["cells"][0], "box_m": g["length"][0], "dt_s": summ.get("dt", case["time"]["dt"]),
+            "cells": g["cells"][0], "dim": len(g["cells"]), "box_m": g["length"][0], "dt_s": summ.get("dt", case["time"]["dt"]),
             "wall_s": summ.get("wall_seconds"), "t_last": float(t[-1]),
             "margin_mm": 1e3 * body["margin_thickness"], "margin_cells": body["margin_thickness"] / dx,
             "lambda_over_mu": case["material"].get("bulk_modulus", 2 * case["material"]["shear_modulus"])
@@ -103,7 +103,7 @@ def main(argv=None) -> int:
     lines = [head, "|" + "---|" * head.count("|")[:-1] if False else "|" + "---|" * (head.count("|") - 1)]
     for r in pts:
         pc = ", ".join(f"{x:+.2f}" for x in r["swim_per_cycle_mm"]) or f"(not finished, t = {r['t_last']:.2f} s)"
-        lines.append(f"| {r['point']} | {r['cells']}³, {100 * r['box_m']:.0f} cm | {1e3 * r['dt_s']:.3g} | {f(r['wall_s'], '.0f')} | "
+        lines.append(f"| {r['point']} | {r['cells']}{'²' if r['dim'] == 2 else '³'}, {100 * r['box_m']:.0f} cm | {1e3 * r['dt_s']:.3g} | {f(r['wall_s'], '.0f')} | "
                      f"{r['margin_mm']:.0f} ({r['margin_cells']:.1f}) | {r['lambda_over_mu']:.0f} | "
                      f"{r['height_over_r']:.1f} | {r['muscle_fraction']:.2f} | {r['coupling']} | {pc} | "
                      f"{r['swim_last_mm']:+.2f} | {r['swim_max_mm']:+.2f} | {r['min_J']:.3f} | "
@@ -118,7 +118,7 @@ def main(argv=None) -> int:
 
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
     for r in pts:
-        lab = f"{r['point'].split('_')[-1]} {r['cells']}³ m{r['margin_mm']:.0f} λ{r['lambda_over_mu']:.0f} " \
+        lab = f"{r['point'].split('_')[-1]} {r['cells']}{'²' if r['dim'] == 2 else '³'} m{r['margin_mm']:.0f} λ{r['lambda_over_mu']:.0f} " \
               f"h{r['height_over_r']:.1f} b{r['muscle_fraction']:.2f} {r['coupling'].split(',')[0]}"
         ls = "-" if r["cells"] >= 64 else ":"
         ax[0].plot(r["t"], r["sw"], ls, label=lab)
