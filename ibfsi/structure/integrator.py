@@ -1,0 +1,134 @@
+"""The generalised-alpha time scheme for the structure (Chung & Hulbert 1993, J. Appl. Mech.
+60:371), with Newton iterations and a sparse direct solve (scipy ``splu``).
+
+For ``M a + f_int(q) = f_ext(t)``, with the spectral radius at infinite frequency ``rho_inf``
+in [0, 1] (1: no numerical dissipation, the trapezoidal rule; smaller values damp the
+unresolved high modes, such as the axial modes of short elements).  The default 0.8 is chosen
+for robustness at large rotation: a cantilever released from a tip deflection of 0.6 L gained
+50 % energy in four periods with rho_inf = 0.95 (the trapezoidal rule's nonlinear instability)
+and lost 0.3 % with 0.8, at 100 steps per period (tests/validation/test_structure_rod.py):
+
+    alpha_m = (2 rho_inf - 1) / (rho_inf + 1),  alpha_f = rho_inf / (rho_inf + 1)
+    gamma   = 1/2 - alpha_m + alpha_f,          beta = (1 - alpha_m + alpha_f)^2 / 4
+    q_{n+1} = q_n + dt v_n + dt^2 ((1/2 - beta) a_n + beta a_{n+1})
+    v_{n+1} = v_n + dt ((1 - gamma) a_n + gamma a_{n+1})
+    M ((1 - alpha_m) a_{n+1} + alpha_m a_n)
+        + (1 - alpha_f) f_int(q_{n+1}) + alpha_f f_int(q_n) = f_ext(t_{n+1-alpha_f})
+
+(the forces are interpolated, not the displacements: Erlicher, Bonaventura & Bursi 2002,
+Comput. Mech. 28:83).  Second order in dt and unconditionally stable for linear systems, so
+the structure's stiffness and density do not limit the step.  The Newton matrix is
+``(1 - alpha_m) / (beta dt^2) M + (1 - alpha_f) K_t(q)`` on the free dofs.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from .constraints import Constraints
+
+
+class NewtonDiverged(RuntimeError):
+    pass
+
+
+def _small(dq, rod) -> bool:
+    """Newton has reached round-off: the increment is below 1e-13 of the rod's length (and of
+    a radian), where the residual cannot fall further (its floor is ~ eps EA)."""
+    return float(np.max(np.abs(dq))) <= 1e-13 * max(1.0, float(np.sum(rod.l0)))
+
+
+class GeneralizedAlpha:
+    def __init__(self, rod, constraints: Constraints, rho_inf: float = 0.8,
+                 tol: float = 1e-10, max_iter: int = 25):
+        if not 0.0 <= rho_inf <= 1.0:
+            raise ValueError(f"rho_inf must be in [0, 1], got {rho_inf}")
+        self.rod, self.con = rod, constraints
+        self.am = (2 * rho_inf - 1) / (rho_inf + 1)
+        self.af = rho_inf / (rho_inf + 1)
+        self.gamma = 0.5 - self.am + self.af
+        self.beta = 0.25 * (1 - self.am + self.af) ** 2
+        self.tol, self.max_iter = tol, max_iter
+        self.q = rod.reference()
+        self.v = np.zeros(rod.ndof)
+        self.a = np.zeros(rod.ndof)
+        self.t = 0.0
+        self.f_int = rod.internal_force(self.q)
+        self.iterations = 0
+        self.reaction: dict[str, np.ndarray] = {}
+
+    def start(self, f_ext: Callable[[float], np.ndarray] | None = None) -> None:
+        """a_0 from M a_0 = f_ext(0) - f_int(q_0) on the free dofs (the clamps at rest)."""
+        self.con.apply(self.q)
+        self.f_int = self.rod.internal_force(self.q)
+        rhs = (f_ext(self.t) if f_ext else 0.0) - self.f_int
+        fr = self.con.free
+        self.a[:] = 0.0
+        self.a[fr] = spla.spsolve(self.rod.M[fr][:, fr].tocsc(), rhs[fr])
+
+    def step(self, dt: float, f_ext: Callable[[float], np.ndarray] | None = None) -> int:
+        """Advance by dt; returns the Newton iterations used."""
+        am, af, b, g = self.am, self.af, self.beta, self.gamma
+        M, con, fr = self.rod.M, self.con, self.con.free
+        q0, v0, a0, fi0 = self.q.copy(), self.v.copy(), self.a.copy(), self.f_int.copy()
+        fe = f_ext(self.t + (1 - af) * dt) if f_ext else np.zeros_like(q0)
+        q = q0 + dt * v0   # predictor (a large a_n, e.g. of an unresolved axial mode, would spoil
+        #                    the Newmark one, q0 + dt v0 + dt^2 (1/2 - beta) a0)
+        con.apply(q)
+        for it in range(1, self.max_iter + 1):
+            a = (q - q0 - dt * v0) / (b * dt * dt) - (0.5 / b - 1) * a0
+            fi, K = self.rod.force_and_tangent(q)
+            inertia = M @ ((1 - am) * a + am * a0)
+            R = inertia + (1 - af) * fi + af * fi0 - fe
+            # relative to the largest term of the balance (the residual's round-off floor)
+            scale = max(float(np.max(np.abs(t))) for t in (inertia, fi, fi0, fe))
+            if np.max(np.abs(R[fr])) <= self.tol * scale and it > 1:
+                break
+            A = ((1 - am) / (b * dt * dt)) * M + (1 - af) * K
+            dq = spla.spsolve(A[fr][:, fr].tocsc(), -R[fr])
+            q[fr] += dq
+            if _small(dq, self.rod):
+                break
+            if not np.all(np.isfinite(q)):
+                raise NewtonDiverged(f"the structure's Newton iteration diverged at t = {self.t:.6g} s")
+        else:
+            raise NewtonDiverged(f"the structure's Newton iteration did not converge in {self.max_iter} "
+                                 f"iterations at t = {self.t:.6g} s (residual {np.max(np.abs(R[fr])):.3g})")
+        a = (q - q0 - dt * v0) / (b * dt * dt) - (0.5 / b - 1) * a0
+        fi = self.rod.internal_force(q)
+        R = M @ ((1 - am) * a + am * a0) + (1 - af) * fi + af * fi0 - fe
+        self.v = v0 + dt * ((1 - g) * a0 + g * a)
+        self.q, self.a, self.f_int = q, a, fi
+        self.t += dt
+        self.reaction = con.reactions(R)
+        self.iterations = it
+        return it
+
+    def energy(self) -> float:
+        return self.rod.kinetic_energy(self.v) + self.rod.strain_energy(self.q)
+
+
+def static_solve(rod, constraints: Constraints, f_ext: np.ndarray, load_steps: int = 10,
+                 tol: float = 1e-10, max_iter: int = 30, q0=None) -> np.ndarray:
+    """Equilibrium ``f_int(q) = f_ext`` on the free dofs by Newton's method with the load
+    applied in ``load_steps`` equal increments (large rotations need the continuation)."""
+    q = rod.reference() if q0 is None else q0.copy()
+    constraints.apply(q)
+    fr = constraints.free
+    for k in range(1, load_steps + 1):
+        fe = f_ext * (k / load_steps)
+        for _ in range(max_iter):
+            fi, K = rod.force_and_tangent(q)
+            R = fi - fe
+            if np.max(np.abs(R[fr])) <= tol * max(float(np.max(np.abs(fi))), float(np.max(np.abs(fe)))):
+                break
+            dq = spla.spsolve(K[fr][:, fr].tocsc(), -R[fr])
+            q[fr] += dq
+            if _small(dq, rod):
+                break
+        else:
+            raise NewtonDiverged(f"static equilibrium not found at load step {k}/{load_steps}")
+    return q
