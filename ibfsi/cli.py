@@ -1,4 +1,4 @@
-"""Command line: ``ibfsi run | sweep | converge | gather | report | plot | bench | schema``."""
+"""Command line: ``ibfsi run | sweep | converge | gather | report | plot | modes | bench | schema``."""
 
 from __future__ import annotations
 
@@ -66,6 +66,31 @@ def _cmd_run(args) -> int:
     if status != "completed":
         print(f"ibfsi run: {status}: {summary.get('reason')}", file=sys.stderr)
     return EXIT_CODES.get(status, 1)
+
+
+def _cmd_modes(args) -> int:
+    from .io.case import CaseError, load_case, parse_override
+
+    try:
+        case = load_case(args.case, dict(parse_override(x) for x in args.set or []))
+        s = case.data["structure"]
+        if s["kind"] == "none":
+            raise CaseError([f"{case.source}: [structure] kind: natural modes need a structure "
+                             f"(kind = 'rod' with [[structure.segment]]); this case has none"])
+        if s["clamp"] == "none":
+            raise CaseError([f"{case.source}: [structure] clamp: natural modes need a clamp "
+                             f"(clamp = 'root'); an unclamped structure has rigid-body modes"])
+    except CaseError as e:
+        print("\n".join(e.messages), file=sys.stderr)
+        return 3
+    from .structure.report import format_table, modes_table, write_modes
+
+    table, st, shapes = modes_table(case, args.count, in_fluid=not args.vacuum)
+    print(format_table(table))
+    out = Path(args.out or Path("runs") / case.case.name / "modes")
+    for p in write_modes(out, table, st, shapes):
+        print(f"wrote {p}")
+    return 0
 
 
 def _cmd_schema(args) -> int:
@@ -142,6 +167,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--threads", type=int, help="CPU threads (overrides backend.threads)")
     r.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
     r.set_defaults(func=_cmd_run)
+    m = sub.add_parser("modes", help="natural frequencies and mode shapes of a case's structure")
+    m.add_argument("case", help="case file (TOML) with a [structure]")
+    m.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a case key")
+    m.add_argument("--count", type=int, help="number of modes (default structure.modes)")
+    m.add_argument("--vacuum", action="store_true", help="vacuum only (no Sader estimate in the case's fluid)")
+    m.add_argument("--out", help="output directory (default runs/<case.name>/modes)")
+    m.set_defaults(func=_cmd_modes)
     s = sub.add_parser("schema", help="print every case key with its default and meaning")
     s.set_defaults(func=_cmd_schema)
     w = sub.add_parser("sweep", help="run a parameter sweep")

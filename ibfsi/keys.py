@@ -12,7 +12,7 @@ from typing import Any
 
 @dataclass(frozen=True)
 class Key:
-    kind: str                      # "float", "int", "bool", "str", "floats", "ints"
+    kind: str                      # "float", "int", "bool", "str", "floats", "ints", "tables"
     default: Any = None            # None: optional with no default; REQUIRED: must be given
     doc: str = ""
     unit: str = ""
@@ -21,6 +21,8 @@ class Key:
     gt: float | None = None        # exclusive lower bound
     max: float | None = None       # inclusive upper bound
     length: tuple[int, ...] = ()   # allowed list lengths
+    fields: tuple = ()             # "tables": ((name, Key), ...), each table's own keys (TOML
+    #                                arrays of tables, [[section.key]]); tables may nest
 
 
 class _Required:

@@ -69,6 +69,10 @@ class Simulation:
         self.resume = resume
         from .io.case import CaseError
 
+        if case.data["structure"]["kind"] != "none":
+            raise CaseError([f"{case.source}: [structure] kind: running a structure in the fluid "
+                             f"(its penalty coupling) is not built yet; `ibfsi modes {case.source}` "
+                             f"computes its modes in vacuum and with Sader's added mass"])
         try:   # the kernel library, before any check below imports a kernel module
             kernel_lib.select(case.backend.kernels)
         except ValueError as e:

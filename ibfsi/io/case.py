@@ -35,7 +35,7 @@ class CaseError(ValueError):
 
 
 _PYTYPES = {"float": float, "int": int, "bool": bool, "str": str,
-            "floats": tuple[float, ...], "ints": tuple[int, ...]}
+            "floats": tuple[float, ...], "ints": tuple[int, ...], "tables": tuple}
 
 
 @lru_cache(maxsize=None)
@@ -89,7 +89,8 @@ class Case:
         return self.data["body"]["shape"] != "none"
 
     def to_toml(self) -> str:
-        clean = {s: {k: v for k, v in keys.items() if v is not None} for s, keys in self.data.items()}
+        clean = {s: {k: _drop_none(v) for k, v in keys.items() if v is not None} for s, keys in self.data.items()
+                 if not (s == "structure" and _all_default(s, keys))}   # written only when used
         return tomli_w.dumps(clean)
 
 
@@ -154,6 +155,8 @@ def _check_value(spec: Key, value: Any) -> tuple[Any, str | None]:
             out.append(v)
         value = out
         items = out
+    elif kind == "tables":
+        return _check_tables(spec, value)
     elif kind == "bool":
         if not isinstance(value, bool):
             return value, f"expected true or false, got {_show(value)}"
@@ -175,6 +178,48 @@ def _check_value(spec: Key, value: Any) -> tuple[Any, str | None]:
         if spec.max is not None and v > spec.max:
             return value, f"must be <= {spec.max:g}, got {v!r}"
     return value, None
+
+
+def _check_tables(spec: Key, value: Any) -> tuple[Any, str | None]:
+    """An array of tables: each table's keys checked against ``spec.fields`` (unknown keys
+    refused, required ones demanded, defaults filled), the messages naming ``[i].key``."""
+    if isinstance(value, dict):
+        value = [value]
+    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
+        return value, f"expected an array of tables ([[...]]), got {type(value).__name__} {_show(value)}"
+    if spec.length and len(value) not in spec.length:
+        return value, f"expected {' or '.join(map(str, spec.length))} tables, got {len(value)}"
+    fields = dict(spec.fields)
+    out, msgs = [], []
+    for i, table in enumerate(value):
+        row = {}
+        for k in table:
+            if k not in fields:
+                msgs.append(f"[{i}].{k}: unknown key{_suggest(k, fields)}; keys are: {', '.join(fields)}")
+        for k, sub in fields.items():
+            if k in table:
+                v, m = _check_value(sub, table[k])
+                if m:
+                    msgs.append(f"[{i}].{k}: {m}")
+                row[k] = v
+            elif sub.default is REQUIRED:
+                msgs.append(f"[{i}].{k}: is required ({sub.doc}{', ' + sub.unit if sub.unit else ''})")
+            else:
+                row[k] = copy.deepcopy(sub.default)
+        out.append(row)
+    return out, ("; ".join(msgs) or None)
+
+
+def _all_default(section: str, values: dict) -> bool:
+    return all(v == SCHEMA[section][k].default for k, v in values.items() if k in SCHEMA[section])
+
+
+def _drop_none(v):
+    if isinstance(v, dict):
+        return {k: _drop_none(x) for k, x in v.items() if x is not None}
+    if isinstance(v, list):
+        return [_drop_none(x) for x in v]
+    return v
 
 
 def parse_override(text: str) -> tuple[str, Any]:
@@ -256,6 +301,7 @@ def _cross_checks(data: dict, err) -> None:
     if len(g["length"]) != d:
         err("grid", "length", f"has {len(g['length'])} entries but grid.cells has {d}")
         return
+    _check_structure(data, d, err)
     bad_length = False
     for sec, key in (("body", "center"), ("body", "initial_stretch"), ("fluid", "background_velocity"),
                      ("body", "semi_axes")):
@@ -315,6 +361,20 @@ def _cross_checks(data: dict, err) -> None:
                 err("body", "center", f"the body spans [{lo:.4g}, {hi:.4g}] m along axis {ax}, "
                     f"outside the box [0, {g['length'][ax]:g}] m")
                 break
+
+
+def _check_structure(data: dict, d: int, err) -> None:
+    from ..structure.keys import check
+
+    s = data["structure"]
+    check(s, lambda key, msg: err("structure", key, msg))
+    if s["kind"] == "none":
+        return
+    if s["root"] is not None and len(s["root"]) != d:
+        err("structure", "root", f"has {len(s['root'])} entries for a {d}D grid")
+    if data["body"]["shape"] != "none":
+        err("structure", "kind", f"a case holds one immersed object: [body] shape = "
+            f"{data['body']['shape']!r} and [structure] kind = {s['kind']!r}; remove one")
 
 
 def _check_material(m: dict, err) -> None:

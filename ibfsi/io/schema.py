@@ -19,6 +19,7 @@ from collections.abc import Mapping
 from .. import backend
 from ..coupling.names import DELTA_KERNELS, TRANSFER_MODES
 from ..keys import REQUIRED, Key  # noqa: F401  (re-exported: the schema's vocabulary)
+from ..structure.keys import KEYS as STRUCTURE_KEYS
 
 BASE: dict[str, dict[str, Key]] = {
     "case": {
@@ -88,6 +89,7 @@ BASE: dict[str, dict[str, Key]] = {
     },
     "diagnostics": {
     },
+    "structure": STRUCTURE_KEYS,
 }
 
 def _registries():
@@ -156,6 +158,7 @@ SECTION_DOCS = {
     "material": "the solid's passive material law",
     "activation": "active fibre (muscle) tension",
     "diagnostics": "parameters of the measured quantities",
+    "structure": "a structure with its own mass and stiffness (rods; clamps)",
 }
 
 
@@ -166,8 +169,12 @@ def describe() -> str:
         lines.append(f"\n### [{sec}] — {SECTION_DOCS.get(sec, '')}\n")
         lines.append("| key | type | default | unit | meaning |")
         lines.append("|---|---|---|---|---|")
-        for name, k in keys.items():
+        rows = [(name, k) for name, k in keys.items()]
+        while rows:
+            name, k = rows.pop(0)
             d = "required" if k.default is REQUIRED else ("—" if k.default is None else repr(k.default))
             doc = k.doc + (f" (one of: {', '.join(k.choices)})" if k.choices else "")
             lines.append(f"| `{name}` | {k.kind} | {d} | {k.unit} | {doc} |")
+            if k.kind == "tables":   # each table's own keys, as name[].key
+                rows[:0] = [(f"{name}[].{sub}", sk) for sub, sk in k.fields]
     return "\n".join(lines)

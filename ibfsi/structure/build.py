@@ -1,0 +1,94 @@
+"""A case's ``[structure]`` becomes a rod, its clamps and its per-element section data."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..grid import default_mesh_spacing
+from .constraints import Clamp, Constraints
+from .rod import PlanarRod
+from .section import BeamSection, Layer
+
+
+@dataclass
+class SegmentInfo:
+    name: str
+    length: float
+    width: float
+    elements: int
+    section: BeamSection                # the layers' resultants (or None-free placeholders)
+    EA: float
+    EI: float
+    rhoA: float
+    source: dict                        # per resultant: "layers" or "given"
+
+
+@dataclass
+class BuiltStructure:
+    rod: PlanarRod
+    constraints: Constraints
+    segments: list[SegmentInfo]
+    element_segment: np.ndarray         # (ne,) index of each element's segment
+    widths: np.ndarray                  # (ne,) width of each element
+    root: np.ndarray                    # (dim,) the root in the box
+    axis: np.ndarray                    # (dim,) unit vector root -> tip in the box
+    normal: np.ndarray                  # (dim,) unit bending normal in the box (the rod's 2D y)
+
+    def to_box(self, q_or_x) -> np.ndarray:
+        """Rod-plane coordinates (n, 2) (or a state q) -> box coordinates (n, dim)."""
+        x = PlanarRod.positions(q_or_x) if np.ndim(q_or_x) == 1 else np.asarray(q_or_x)
+        return self.root + x[:, :1] * self.axis + x[:, 1:2] * self.normal
+
+
+def segment_section(seg: dict) -> tuple[BeamSection | None, float, float, float, dict]:
+    layers = [Layer(ly["thickness"], ly["youngs_modulus"], ly["density"], ly["name"]) for ly in seg["layer"]]
+    sec = BeamSection.layered(seg["width"], layers) if layers else None
+    vals, src = {}, {}
+    for key, attr in (("axial_stiffness", "axial_stiffness"), ("bending_stiffness", "bending_stiffness"),
+                      ("mass_per_length", "mass_per_length")):
+        if seg[key] is not None:
+            vals[key], src[key] = seg[key], "given"
+        else:
+            vals[key], src[key] = getattr(sec, attr), "layers"
+    return sec, vals["axial_stiffness"], vals["bending_stiffness"], vals["mass_per_length"], src
+
+
+def build_structure(case) -> BuiltStructure:
+    s = case.data["structure"]
+    g = case.data["grid"]
+    dim = len(g["cells"])
+    h = min(L / n for L, n in zip(g["length"], g["cells"]))
+    target = s["element_length"] or default_mesh_spacing(h)
+    segs, X, EA, EI, rA, rI, owner, widths = [], [np.zeros(2)], [], [], [], [], [], []
+    s0 = 0.0
+    for i, seg in enumerate(s["segment"]):
+        sec, ea, ei, ra, src = segment_section(seg)
+        n = max(2, math.ceil(seg["length"] / target - 1e-9))
+        xs = s0 + seg["length"] * np.arange(1, n + 1) / n
+        X.extend(np.stack([xs, np.zeros(n)], axis=1))
+        s0 += seg["length"]
+        # rotary inertia: the layers' (negligible for thin strips); for given resultants, that
+        # of a solid rectangle of the section's width with the same rho A and EI / E-free
+        # estimate rho A * t^2 / 12 with t = width / 10 (ours, any small value does)
+        ri = sec.rotary_inertia if sec is not None and src["mass_per_length"] == "layers" \
+            else ra * (seg["width"] / 10) ** 2 / 12
+        EA += [ea] * n
+        EI += [ei] * n
+        rA += [ra] * n
+        rI += [ri] * n
+        owner += [i] * n
+        widths += [seg["width"]] * n
+        segs.append(SegmentInfo(seg["name"] or f"segment {i}", seg["length"], seg["width"], n, sec,
+                                ea, ei, ra, src))
+    rod = PlanarRod(np.array(X), EA, EI, rA, rI)
+    clamps = [Clamp(0, np.zeros(3), "root")] if s["clamp"] == "root" else []
+    a = math.radians(s["angle"])
+    axis, normal = np.zeros(dim), np.zeros(dim)
+    axis[0], axis[-1] = math.cos(a), math.sin(a)
+    normal[0], normal[-1] = -math.sin(a), math.cos(a)
+    root = np.asarray(s["root"], float) if s["root"] is not None else np.asarray(g["length"], float) / 2
+    return BuiltStructure(rod, Constraints(rod.ndof, clamps), segs, np.array(owner), np.array(widths),
+                          root, axis, normal)

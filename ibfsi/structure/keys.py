@@ -1,0 +1,62 @@
+"""The case keys of ``[structure]`` (pure Python: the schema imports this, never the numerics).
+
+A structure is a chain of segments from its root (clamped by default) to its tip; each segment
+has a width and either layers (``[[structure.segment.layer]]``, bottom to top, whose resultants
+EA, EI, rho A come from :mod:`ibfsi.structure.section`) or its resultants given directly (for
+parts such as flexure hinges that are described by an equivalent stiffness).  Given resultants
+override those of the layers, so a document's printed stiffness can be used beside its layers.
+"""
+
+from __future__ import annotations
+
+from ..keys import REQUIRED, Key
+
+STRUCTURE_KINDS = ("none", "rod")
+
+LAYER = (
+    ("name", Key("str", "", "a label (printed with the section)")),
+    ("thickness", Key("float", REQUIRED, "layer thickness", unit="m", gt=0)),
+    ("youngs_modulus", Key("float", REQUIRED, "Young's modulus E", unit="Pa", gt=0)),
+    ("density", Key("float", REQUIRED, "density", unit="kg/m^3", gt=0)),
+)
+
+SEGMENT = (
+    ("name", Key("str", "", "a label (printed with the modes)")),
+    ("length", Key("float", REQUIRED, "length along the rod", unit="m", gt=0)),
+    ("width", Key("float", REQUIRED, "width across the rod (the span the fluid sees)", unit="m", gt=0)),
+    ("layer", Key("tables", [], "the layers through the thickness, bottom to top", fields=LAYER)),
+    ("bending_stiffness", Key("float", None, "EI, overrides the layers'", unit="N m^2", gt=0)),
+    ("axial_stiffness", Key("float", None, "EA, overrides the layers'", unit="N", gt=0)),
+    ("mass_per_length", Key("float", None, "rho A, overrides the layers'", unit="kg/m", gt=0)),
+)
+
+KEYS = {
+    "kind": Key("str", "none", "a structure with its own mass and stiffness (rod: a planar "
+                "geometrically exact beam)", choices=STRUCTURE_KINDS),
+    "root": Key("floats", None, "position of the root (default: the box centre)", unit="m", length=(2, 3)),
+    "angle": Key("float", 0.0, "direction root -> tip, from the x axis towards the last axis",
+                 unit="deg", min=-360, max=360),
+    "element_length": Key("float", None, "target element length (default: half a grid cell)",
+                          unit="m", gt=0),
+    "clamp": Key("str", "root", "the root is clamped (position and rotation fixed) or free",
+                 choices=("root", "none")),
+    "rho_infinity": Key("float", 0.8, "generalised-alpha spectral radius at infinite frequency "
+                        "(1: no numerical damping)", min=0, max=1),
+    "modes": Key("int", 6, "how many natural modes `ibfsi modes` computes", min=1, max=200),
+    "segment": Key("tables", [], "the segments from root to tip ([[structure.segment]])", fields=SEGMENT),
+}
+
+
+def check(s: dict, err) -> None:
+    """Cross-checks of a type-checked ``[structure]``; ``err(key, message)``."""
+    if s["kind"] == "none":
+        if s["segment"]:
+            err("kind", "segments are given but kind = 'none'; set kind = 'rod'")
+        return
+    if not s["segment"]:
+        err("segment", f"kind = {s['kind']!r} needs at least one [[structure.segment]]")
+    for i, seg in enumerate(s["segment"]):
+        direct = [k for k in ("bending_stiffness", "axial_stiffness", "mass_per_length") if seg[k] is None]
+        if not seg["layer"] and direct:
+            err("segment", f"[{i}] ({seg['name'] or 'unnamed'}): give its layers "
+                f"([[structure.segment.layer]]) or all of {', '.join(direct)}")
