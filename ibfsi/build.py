@@ -110,15 +110,59 @@ def initial_velocity(case, grid) -> np.ndarray:
         raise CaseError([f"{case.source}: [fluid] initial_file: {e}"]) from None
 
 
+def uniform_step(case) -> tuple[int, float]:
+    """(steps, dt_used): the uniform step that lands exactly on t_end, dt_used <= time.dt."""
+    import math
+
+    t = case.time
+    n = max(1, math.ceil(t.t_end / t.dt - 1e-9))
+    return n, t.t_end / n
+
+
+def build_structure_coupling(case, fluid, grid):
+    """The case's structure (ibfsi.structure.build), its generalised-alpha integrator (started
+    from rest, bent to ``structure.initial_deflection`` if given) and its penalty coupling."""
+    from .coupling.penalty import PenaltyCoupling
+    from .structure.build import build_structure
+    from .structure.integrator import GeneralizedAlpha, static_solve
+
+    s = case.structure
+    st = build_structure(case)
+    ga = GeneralizedAlpha(st.rod, st.constraints, rho_inf=s.rho_infinity)
+    if s.initial_deflection:
+        rod = st.rod
+        EI_tip = rod.EI[-1]
+        fe = np.zeros(rod.ndof)
+        L = float(np.sum(rod.l0))
+        fe[-2] = 3 * EI_tip * s.initial_deflection / L ** 3   # a first guess, then scaled to the target
+        q = static_solve(rod, st.constraints, fe, load_steps=4)
+        for _ in range(20):
+            got = q[-2] - rod.X0[-1, 1]
+            if abs(got - s.initial_deflection) <= 1e-10 * abs(s.initial_deflection):
+                break
+            fe *= s.initial_deflection / got
+            q = static_solve(rod, st.constraints, fe, load_steps=4, q0=q)
+        ga.q = q
+    ga.start()
+    _, dt = uniform_step(case)
+    return PenaltyCoupling(fluid, st, grid, dt, density=case.fluid.density, integrator=ga,
+                           stiffness_factor=s.penalty_stiffness or (2.5e4 if s.coupling == "implicit" else 2.5),
+                           damping_factor=s.penalty_damping, scheme=s.coupling,
+                           mobility_refresh=s.mobility_refresh, mobility_floor=s.mobility_floor)
+
+
 def build_model(case):
     from .model import FSIModel
 
     grid = grid_of(case)
     dtype = backend.real_dtype()
     body = build_body(case, grid) if case.has_body else None
+    structure = None
+    if case.data["structure"]["kind"] != "none":
+        structure = lambda fluid: build_structure_coupling(case, fluid, grid)  # noqa: E731
     return FSIModel(grid, density=case.fluid.density, viscosity=case.fluid.viscosity, dtype=dtype,
                     body=body, initial_velocity=initial_velocity(case, grid),
-                    cfl_limit=case.time.cfl_limit)
+                    cfl_limit=case.time.cfl_limit, structure=structure)
 
 
 def make_probes(case, model, dt: float) -> list[Probe]:

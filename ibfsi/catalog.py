@@ -9,5 +9,6 @@ from .bodies.catalog import BODY_SHAPES
 from .fluid.initial_fields import INITIAL_FIELDS
 from .probe import PROBES
 from .solid.laws import MATERIAL_LAWS
+from .structure import probes as structure_probes  # noqa: F401  (registers the structure probe)
 
 __all__ = ["ACTIVATION_PATTERNS", "BODY_SHAPES", "INITIAL_FIELDS", "MATERIAL_LAWS", "PROBES"]

@@ -21,7 +21,8 @@ class FSIModel:
     (projected to div u = 0)."""
 
     def __init__(self, grid: Grid, *, density: float, viscosity: float, dtype, body=None,
-                 initial_velocity: np.ndarray | None = None, cfl_limit: float = 1.0):
+                 initial_velocity: np.ndarray | None = None, cfl_limit: float = 1.0,
+                 structure=None):
         self.grid = grid
         self.dtype = dtype
         self.cfl_limit = cfl_limit
@@ -42,6 +43,11 @@ class FSIModel:
             from .coupling.integrator import ExplicitMidpointIB
 
             self.ib = ExplicitMidpointIB(self.fluid, self.body, self.grid)
+        # a structure with its own mass (ibfsi.coupling.penalty): ``structure(fluid)`` builds it
+        self.structure = structure(self.fluid) if structure is not None else None
+        if self.structure is not None:
+            self.ib = self.structure
+        self.failure: str | None = None
         u = np.zeros(grid.vector_shape) if initial_velocity is None else initial_velocity
         self.fluid.set_velocity(self.state, u, project=True)
 
@@ -50,7 +56,12 @@ class FSIModel:
         if self.ib is None:
             self.fluid.step(self.state, dt, None, want_pressure)
         else:
-            self.ib.step(self.state, self.t, dt, want_pressure)
+            from .structure.integrator import NewtonDiverged
+
+            try:
+                self.ib.step(self.state, self.t, dt, want_pressure)
+            except NewtonDiverged as e:
+                self.failure = str(e)
         self.steps += 1
         self.t = self.steps * dt  # no accumulated round-off in the clock (dt is uniform)
 
@@ -62,10 +73,15 @@ class FSIModel:
         cfl = umax * dt / min(self.grid.h)
         if cfl > self.cfl_limit:
             return f"CFL number {cfl:.3g} exceeds time.cfl_limit = {self.cfl_limit:g}"
+        if self.failure:
+            return self.failure
         if self.body is not None:
             reason = self.body.health()
             if reason:
                 return reason
+        if self.structure is not None and self.structure.gap > 2.0:
+            return (f"the structure's markers separated from it: gap {self.structure.gap:.3g} h > 2 h "
+                    "(penalty too soft for this dt: raise structure.penalty_stiffness or lower dt)")
         return None
 
     def cfl(self, dt: float) -> float:
@@ -78,6 +94,8 @@ class FSIModel:
         out["steps"] = np.array(self.steps)
         if self.body is not None:
             out.update({f"body_{k}": v for k, v in self.body.state_arrays().items()})
+        if self.structure is not None:
+            out.update({f"structure_{k}": v for k, v in self.structure.state_arrays().items()})
         return out
 
     def load_state_arrays(self, arrays: dict):
@@ -86,3 +104,5 @@ class FSIModel:
         self.steps = int(arrays["steps"])
         if self.body is not None:
             self.body.load_state_arrays({k[5:]: arrays[k] for k in arrays if k.startswith("body_")})
+        if self.structure is not None:
+            self.structure.load_state_arrays({k[10:]: arrays[k] for k in arrays if k.startswith("structure_")})

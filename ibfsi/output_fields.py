@@ -34,6 +34,9 @@ class OutputFields:
     @cached_property
     def centroid(self) -> np.ndarray:
         if self.body_x is None:
+            st = getattr(self.model, "structure", None)
+            if st is not None:   # a rod: the mean of its nodes (the plane through the rod)
+                return st.box_positions().mean(axis=0)
             return np.asarray(self.model.grid.length, dtype=np.float64) / 2
         w = self.model.body.mesh.node_volumes
         return (w[:, None] * self.body_x).sum(axis=0) / w.sum()

@@ -81,8 +81,9 @@ class MeshSeriesWriter(Output):
         self.series = None
 
     def open(self, sim):
-        if self.schedule and sim.model.body is not None:
-            self.series = output.MeshSeries(sim.out / "mesh")
+        m = sim.model
+        if self.schedule and (m.body is not None or m.structure is not None):
+            self.series = output.MeshSeries(sim.out / "mesh", "body" if m.body is not None else "structure")
 
     def due(self, sim, k, t, force):
         return self.series is not None and super().due(sim, k, t, force)
@@ -90,7 +91,7 @@ class MeshSeriesWriter(Output):
     def write(self, sim, fields):
         m = sim.model
         if not self.series.entries or self.series.entries[-1][0] < m.t - 1e-15:
-            self.series.write(m.t, m.body.to_meshio())
+            self.series.write(m.t, (m.body if m.body is not None else m.structure).to_meshio())
 
     def entries(self) -> list:
         return self.series.entries if self.series else []

@@ -27,7 +27,6 @@ checkpoints every so many seconds of wall time.
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import time
@@ -69,10 +68,6 @@ class Simulation:
         self.resume = resume
         from .io.case import CaseError
 
-        if case.data["structure"]["kind"] != "none":
-            raise CaseError([f"{case.source}: [structure] kind: running a structure in the fluid "
-                             f"(its penalty coupling) is not built yet; `ibfsi modes {case.source}` "
-                             f"computes its modes in vacuum and with Sader's added mass"])
         try:   # the kernel library, before any check below imports a kernel module
             kernel_lib.select(case.backend.kernels)
         except ValueError as e:
@@ -88,12 +83,12 @@ class Simulation:
         for w in check_case_mesh(case):  # a bad user mesh: CaseError before Taichi or the run dir
             print(w, file=sys.stderr)
         self._check_run_dir(overwrite)
-        be, t = case.backend, case.time
+        be = case.backend
         self.backend = backend.init(be.arch, be.precision, be.threads, be.fft, be.arrays, be.kernels)
-        n = max(1, math.ceil(t.t_end / t.dt - 1e-9))
+        from .build import build_model, make_probes, turn_plane_direction, uniform_step
+
+        n, self.dt = uniform_step(case)
         self.n_steps = n
-        self.dt = t.t_end / n
-        from .build import build_model, make_probes, turn_plane_direction
 
         self.model = build_model(case)
         self.probes = make_probes(case, self.model, self.dt)

@@ -104,6 +104,10 @@ def snapshot_arrays(model, fields) -> dict:
         T = model.body.mesh.nodal_average(model.body.tension)
         out.update(body_s=s_b[keep].astype(np.float32), body_v=v_b[keep].astype(np.float32),
                    body_T=T[keep].astype(np.float32))
+    elif getattr(model, "structure", None) is not None:   # a rod: its centreline (no tension)
+        rel = model.structure.box_positions() - fields.centroid
+        out.update(body_s=(rel @ fields.e_p).astype(np.float32), body_v=rel[:, -1].astype(np.float32),
+                   body_T=np.zeros(len(rel), np.float32))
     return out
 
 

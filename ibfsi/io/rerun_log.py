@@ -82,6 +82,11 @@ class RerunRecorder:
                 x = np.concatenate([x, np.zeros((len(x), 1), np.float32)], axis=1)
             rec.log("body/mesh", rr.Mesh3D.from_fields(vertex_positions=x,
                                                        vertex_colors=self._tension_colours(model.body)))
+        if getattr(model, "structure", None) is not None:
+            x = model.structure.box_positions().astype(np.float32)
+            if x.shape[1] == 2:
+                x = np.concatenate([x, np.zeros((len(x), 1), np.float32)], axis=1)
+            rec.log("body/structure", rr.LineStrips3D([x]))
         rec.log("fluid/vorticity", rr.Image(self._vorticity_image(fields)))
         for k, v in row.items():
             if isinstance(v, (int, float)) and k not in ("step",) and np.isfinite(v):

@@ -59,6 +59,23 @@ class GeneralizedAlpha:
         self.f_int = rod.internal_force(self.q)
         self.iterations = 0
         self.reaction: dict[str, np.ndarray] = {}
+        self.penalty = None      # (K_p, C_p, r): the linear spring-damper load of a coupling
+
+    def set_penalty(self, K_p, C_p, r, at_end: bool = False) -> None:
+        """A linear spring-damper load ``-(K_p q + C_p v - r)`` for the next step (the penalty
+        ties of :mod:`ibfsi.coupling.penalty`, with their targets in ``r``); it enters the
+        Newton matrix as ``w (K_p + gamma / (beta dt) C_p)``, so a stiff penalty does not
+        limit the step.  ``w = 1 - alpha_f`` (interpolated like the elastic force), or ``w = 1``
+        with ``at_end``: the load of the step's end alone (a backward-Euler tie, whose force is
+        then exactly the one the fluid receives)."""
+        self.penalty = (K_p, C_p, r)
+        self.penalty_at_end = at_end
+
+    def _penalty_force(self, q, v):
+        if self.penalty is None:
+            return 0.0
+        K_p, C_p, r = self.penalty
+        return K_p @ q + C_p @ v - r
 
     def start(self, f_ext: Callable[[float], np.ndarray] | None = None) -> None:
         """a_0 from M a_0 = f_ext(0) - f_int(q_0) on the free dofs (the clamps at rest)."""
@@ -78,13 +95,20 @@ class GeneralizedAlpha:
         q = q0 + dt * v0   # predictor (a large a_n, e.g. of an unresolved axial mode, would spoil
         #                    the Newmark one, q0 + dt v0 + dt^2 (1/2 - beta) a0)
         con.apply(q)
+        at_end = getattr(self, "penalty_at_end", False)
+        wp1, wp0 = (1.0, 0.0) if at_end else (1 - af, af)
+        fp0 = self._penalty_force(q0, v0)
         for it in range(1, self.max_iter + 1):
             a = (q - q0 - dt * v0) / (b * dt * dt) - (0.5 / b - 1) * a0
+            v = v0 + dt * ((1 - g) * a0 + g * a)
             fi, K = self.rod.force_and_tangent(q)
+            fp = self._penalty_force(q, v)
             inertia = M @ ((1 - am) * a + am * a0)
-            R = inertia + (1 - af) * fi + af * fi0 - fe
+            R = inertia + (1 - af) * fi + af * fi0 + wp1 * fp + wp0 * fp0 - fe
+            if self.penalty is not None:
+                K = K + (wp1 / (1 - af)) * (self.penalty[0] + (g / (b * dt)) * self.penalty[1])
             # relative to the largest term of the balance (the residual's round-off floor)
-            scale = max(float(np.max(np.abs(t))) for t in (inertia, fi, fi0, fe))
+            scale = max(float(np.max(np.abs(t))) for t in (inertia, fi, fi0, fe, np.atleast_1d(fp)))
             if np.max(np.abs(R[fr])) <= self.tol * scale and it > 1:
                 break
             A = ((1 - am) / (b * dt * dt)) * M + (1 - af) * K
@@ -98,9 +122,11 @@ class GeneralizedAlpha:
             raise NewtonDiverged(f"the structure's Newton iteration did not converge in {self.max_iter} "
                                  f"iterations at t = {self.t:.6g} s (residual {np.max(np.abs(R[fr])):.3g})")
         a = (q - q0 - dt * v0) / (b * dt * dt) - (0.5 / b - 1) * a0
+        v = v0 + dt * ((1 - g) * a0 + g * a)
         fi = self.rod.internal_force(q)
-        R = M @ ((1 - am) * a + am * a0) + (1 - af) * fi + af * fi0 - fe
-        self.v = v0 + dt * ((1 - g) * a0 + g * a)
+        fp = self._penalty_force(q, v)
+        R = M @ ((1 - am) * a + am * a0) + (1 - af) * fi + af * fi0 + wp1 * fp + wp0 * fp0 - fe
+        self.v = v
         self.q, self.a, self.f_int = q, a, fi
         self.t += dt
         self.reaction = con.reactions(R)

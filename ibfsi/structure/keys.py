@@ -42,6 +42,19 @@ KEYS = {
                  choices=("root", "none")),
     "rho_infinity": Key("float", 0.8, "generalised-alpha spectral radius at infinite frequency "
                         "(1: no numerical damping)", min=0, max=1),
+    "coupling": Key("str", "implicit", "how the structure is tied to the fluid: implicit (the fluid's "
+                    "response inside the structure's solve; stable for light structures in water) or "
+                    "explicit (the partitioned penalty IB method of Kim & Peskin 2007)",
+                    choices=("implicit", "explicit")),
+    "mobility_refresh": Key("float", 0.25, "implicit coupling: recompute the fluid's mobility at the "
+                            "markers when they have moved this many grid cells", gt=0),
+    "mobility_floor": Key("float", 0.01, "implicit coupling: floor added to the fluid's mobility at the "
+                          "markers, as a fraction of its largest eigenvalue", min=0),
+    "penalty_stiffness": Key("float", None, "tie spring kappa = c rho h / dt^2 per unit area (default: "
+                             "2.5 explicit, IBAMR's target points; 2.5e4 implicit, nearly no-slip)", gt=0),
+    "penalty_damping": Key("float", 1.5, "tie damper eta = c rho h / dt per unit area (IBAMR: 1.5)", min=0),
+    "initial_deflection": Key("float", 0.0, "start from rest, bent by a tip load to this tip deflection "
+                              "(along the rod's normal), and released", unit="m"),
     "modes": Key("int", 6, "how many natural modes `ibfsi modes` computes", min=1, max=200),
     "segment": Key("tables", [], "the segments from root to tip ([[structure.segment]])", fields=SEGMENT),
 }

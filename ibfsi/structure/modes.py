@@ -32,6 +32,16 @@ def natural_modes(rod, constraints, count: int = 6, q=None):
     return np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi), shapes
 
 
+def explicit_step_limit(rod, constraints) -> float:
+    """``2 / omega_max``: the largest stable step of an explicit (central-difference) scheme for
+    the rod on its free dofs (the highest mode of K phi = omega^2 M phi, by Lanczos)."""
+    fr = constraints.free
+    _, K = rod.force_and_tangent(rod.reference())
+    w2 = spla.eigsh(K[fr][:, fr].tocsc(), k=1, M=rod.M[fr][:, fr].tocsc(), which="LM",
+                    return_eigenvectors=False, tol=1e-6)
+    return 2.0 / float(np.sqrt(w2.max()))
+
+
 def added_mass_matrix(rod, mass_per_length):
     """The consistent mass of a load ``m_a`` per unit length acting normal to each element's
     reference chord (the fluid's added mass of a beam vibrating across its width)."""

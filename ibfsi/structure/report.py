@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .build import build_structure
-from .modes import natural_modes, wet_modes
+from .modes import explicit_step_limit, natural_modes, wet_modes
 
 
 def modes_table(case, count: int | None = None, in_fluid: bool = True) -> dict:
@@ -21,6 +21,11 @@ def modes_table(case, count: int | None = None, in_fluid: bool = True) -> dict:
            "segments": [{"name": s.name, "length": s.length, "width": s.width, "elements": s.elements,
                          "EA": s.EA, "EI": s.EI, "rhoA": s.rhoA, "source": s.source} for s in st.segments],
            "f_vacuum_hz": [float(f) for f in f_vac]}
+    dt_ex = explicit_step_limit(st.rod, st.constraints)
+    dt_case = case.data["time"]["dt"]
+    out["explicit_dt_limit_s"] = dt_ex           # 2 / omega_max of the rod (central differences)
+    out["steps_per_period_explicit"] = float(1 / f_vac[0] / dt_ex)
+    out["steps_per_period_case_dt"] = float(1 / f_vac[0] / dt_case)
     if in_fluid:
         fl = case.data["fluid"]
         _, f_wet = wet_modes(st.rod, st.constraints, st.widths, fl["density"], fl["viscosity"], k)
@@ -96,6 +101,9 @@ def format_table(t: dict) -> str:
         src = " / ".join(s["source"][k] for k in ("bending_stiffness", "axial_stiffness", "mass_per_length"))
         lines.append(f"{s['name']:<22}{1e3 * s['length']:>10.4g}{1e3 * s['width']:>10.4g}{s['EI']:>12.4g}"
                      f"{s['EA']:>11.4g}{s['rhoA']:>12.4g}  {src}")
+    lines.append(f"explicit (central-difference) step limit 2/omega_max = {t['explicit_dt_limit_s']:.3g} s: "
+                 f"{t['steps_per_period_explicit']:.3g} steps per vacuum period of mode 1, against "
+                 f"{t['steps_per_period_case_dt']:.3g} at the case's time.dt (implicit structure)")
     wet = t.get("f_fluid_sader_hz")
     lines.append(f"{'mode':>4}  {'vacuum (Hz)':>12}" + (f"  {'fluid, Sader (Hz)':>18}  {'drop %':>7}" if wet else ""))
     for i, f in enumerate(t["f_vacuum_hz"]):

@@ -115,14 +115,26 @@ def test_bad_structure_input_is_one_keyed_message_and_no_directory(tmp_path, tex
     assert not out.exists()
 
 
-def test_run_refuses_a_structure_case_before_the_run_directory(tmp_path):
+def test_a_structure_run_writes_outputs_that_paraview_and_rerun_open(tmp_path):
+    """``ibfsi run`` of the strip in water: the rod's VTU series (line cells, velocity), the
+    rerun recording, the quick-look figures and the structure's diagnostics columns."""
     case = tmp_path / "case.toml"
-    case.write_text(STRIP)
+    text = (STRIP.replace('kind = "rod"', 'kind = "rod"\ninitial_deflection = 1.0e-3')
+            .replace("t_end = 1.0", "t_end = 0.01")
+            + "[output]\nmesh_every = 0.002\nrerun = true\nprogress = false\n")
+    case.write_text(text)
     out = tmp_path / "run"
-    r = subprocess.run([sys.executable, "-m", "ibfsi.cli", "run", str(case), "--out", str(out)],
+    r = subprocess.run([sys.executable, "-m", "ibfsi.cli", "run", str(case), "--out", str(out), "--quiet"],
                        capture_output=True, text=True)
-    assert r.returncode == 3 and "coupling" in r.stderr and "ibfsi modes" in r.stderr
-    assert not out.exists()
+    assert r.returncode == 0, r.stderr
+    vtus = sorted((out / "mesh").glob("structure_*.vtu"))
+    assert len(vtus) >= 5 and (out / "mesh" / "structure.pvd").exists()
+    m = meshio.read(vtus[-1])
+    assert m.cells[0].type == "line" and "velocity" in m.point_data
+    assert (out / "recording.rrd").stat().st_size > 0
+    head = (out / "diagnostics.csv").read_text().splitlines()[0].split(",")
+    assert {"tip_deflection", "gap_over_h", "slip_over_h", "reaction_normal", "reaction_moment"} <= set(head)
+    assert list((out / "figures").glob("*.png"))
 
 
 def test_a_body_and_a_structure_are_refused_together():

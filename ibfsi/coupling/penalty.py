@@ -1,0 +1,308 @@
+"""Penalty immersed-boundary coupling of a structure with its own mass and stiffness (Kim &
+Peskin 2007, "Penalty immersed boundary method for an elastic boundary with mass", Phys.
+Fluids 19:053103; the target points of IBAMR's IBFE examples, examples/IBFE/explicit/ex5).
+
+Massless markers ``X_m`` move with the fluid, as in the IB method.  Each is tied to its point
+``Y_m(q)`` of the structure (a rod node, or a point across the strip's width in 3D: ``Y_m =
+root + x axis + y normal + w_m e_width``, affine in the rod's unknowns, ``Y = P q + y0``) by a
+spring and a damper,
+
+    F_m = k_m (Y_m - X_m) + eta_m (V_m - U_m),     k_m = kappa A_m,  eta_m = eta A_m,
+    kappa = c_k rho h / dt^2,   eta = c_e rho h / dt   (IBAMR: c_k = 2.5, c_e = 1.5),
+
+``A_m`` the marker's share of the structure's surface (3D; its length in 2D), ``rho`` the fluid
+density and ``h`` the grid spacing.  The fluid receives ``+F_m`` at ``X_m``, the structure
+``-P^T F_m``, so the pair exchanges momentum exactly.  In 2D the fluid is a slice of unit depth
+while the rod's resultants (EA, EI, rho A) are those of its whole width ``b``: the structure
+then receives ``-b P^T F_m`` (the strip spans ``b`` of depth), and its ties are ``b k_m``, ``b
+eta_m``.  One step:
+
+    X^{n+1/2} = X^n + dt/2 J(X^n) u^n                            (markers, explicit)
+    q^{n+1}   : generalised-alpha with the ties' load -(K_p q + C_p v - r),
+                K_p = P^T k P, C_p = P^T eta P, r = P^T (k (X^{n+1/2} - y0) + eta U^n)
+                (implicit in the structure: its stiffness and density do not limit dt)
+    F         = (1 - alpha_f) F(q^{n+1}) + alpha_f F(q^n)        (the force the structure felt)
+    f         = S(X^{n+1/2}) F - <S F>                           (spread; the box mean removed)
+    u^{n+1}   = NavierStokes(u^n, f, dt)
+    X^{n+1}   = X^n + dt J(X^{n+1/2}) (u^n + u^{n+1}) / 2
+
+``implicit`` (the default): the same ties, with the fluid's response to their forces inside
+the structure's solve (the immersed-boundary projection idea of Taira & Colonius 2007, J.
+Comput. Phys. 225:2118, regularised by the penalty).  The Navier-Stokes step is affine in the
+force, ``u^{n+1} = u_free + B f`` (B: the Crank-Nicolson Stokes solve with the exact
+projection, :mod:`ibfsi.fluid.fourier`), so the markers' midpoint velocity is
+``U = U_free + 1/2 Mob F`` with the mobility ``Mob = J B (S F - <S F>)`` (one column per
+marker and component, from one FFT pair each; recomputed when the markers have moved by
+``mobility_refresh`` h).  The ties act at the step's end on the markers' end positions
+``X^n + dt U``:
+
+    F = G (Y(q^{n+1}) - X~),   G = (1/k + dt/2 (Mob + eps I))^(-1),   X~ = X^n + dt U_free
+
+so the structure feels the fluid's added mass within its own Newton solve (the load
+``-P^T G (P q + y0 - X~)``, applied at the step's end).  The markers end at the solve's
+prediction ``X~ + dt/2 Mob F`` (so ``Y - X = F / k``); the *slip*, the distance between that
+and where the fluid's own velocity carries them, measures the mobility's age.  The step is stable however light
+the structure is against the fluid it moves (the partitioned scheme above is not: a thin strip
+in water diverged at dt = T/16).  ``k -> infinity`` is the exact no-slip constraint.  Markers
+closer than a kernel width make Mob nearly singular; in those directions the fluid hardly
+moves, G would be the bare penalty k, and a mobility a little out of date then feeds back (a
+k = 2.5e4 rho h / dt^2 tie diverged within 300 steps with the mobility refreshed every 0.25 h).
+The floor ``eps = mobility_floor * max eig(Mob)`` (default 0.01) bounds G there; chosen as
+the smallest floor with which the brass strip of tests/validation/test_structure_fluid.py ran
+stably at its fluid CFL step with the mobility refreshed every 0.25 h.  ``u_free`` costs
+one more fluid step (from a copy of the state) per step.
+
+A clamped structure pushes on the fluid with a net force that its support balances; in a
+periodic box that net force would accelerate all the fluid for ever, so its mean (the k = 0
+mode) is removed, as a uniform pressure gradient would (the support's reaction is reported).
+The gap ``max |Y_m - X_m| / h`` measures how well the markers follow the structure.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+
+from .transfer import Transfer
+
+
+class PenaltyCoupling:
+    def __init__(self, fluid, structure, grid, dt: float, *, density: float, kernel: str = "ib4",
+                 stiffness_factor: float = 2.5, damping_factor: float = 1.5, integrator=None,
+                 scheme: str = "implicit", mobility_refresh: float = 0.25, mobility_floor: float = 0.01):
+        self.fluid, self.st, self.grid = fluid, structure, grid
+        self.dim = grid.dim
+        self.transfer = Transfer(grid, kernel)
+        self.h = min(grid.h)
+        self.kappa = stiffness_factor * density * self.h / dt ** 2
+        self.eta = damping_factor * density * self.h / dt
+        self.dt_built = dt
+        self.ga = integrator
+        self._layout()
+        self.X = (self.P @ self.ga.q + self.y0).reshape(-1, self.dim)
+        dtype = np.float64
+        self.f = np.zeros(grid.vector_shape, dtype=dtype)
+        self.u_mid = np.zeros(grid.vector_shape, dtype=dtype)
+        self.F = np.zeros_like(self.X)
+        self.gap = 0.0
+        self.slip = 0.0
+        if scheme not in ("implicit", "explicit"):
+            raise ValueError(f"coupling scheme {scheme!r}: use implicit or explicit")
+        self.scheme = scheme
+        self.mobility_refresh = mobility_refresh
+        self.mobility_floor = mobility_floor
+        self.X_mob = None
+        self.mobility_updates = 0
+        self._scratch_state = None
+
+    # ------------------------------------------------------------------ markers
+    def _layout(self):
+        """Markers at the rod's nodes (2D), or at each node across the width at spacing <= h/2
+        (3D, along the box axis that is neither the rod's axis nor its normal); each with its
+        share of the rod's length (2D) or surface (3D)."""
+        st, rod, d = self.st, self.st.rod, self.dim
+        ds = np.zeros(rod.n)
+        ds[:-1] += rod.l0 / 2
+        ds[1:] += rod.l0 / 2
+        wn = np.zeros(rod.n)                   # node width: the mean of its elements'
+        cnt = np.zeros(rod.n)
+        for k in (0, 1):
+            np.add.at(wn, rod.elements[:, k], st.widths)
+            np.add.at(cnt, rod.elements[:, k], 1)
+        wn /= cnt
+        rows, node, offs, area, depth = [], [], [], [], []
+        e_w = np.zeros(d)
+        if d == 3:
+            e_w[1] = 1.0
+        for i in range(rod.n):
+            if d == 2:
+                ws, a = [0.0], [ds[i]]
+            else:
+                nw = max(1, math.ceil(wn[i] / (self.h / 2) - 1e-9))
+                ws = list((np.arange(nw) + 0.5) / nw * wn[i] - wn[i] / 2)
+                a = [ds[i] * wn[i] / nw] * nw
+            for w, am in zip(ws, a):
+                node.append(i)
+                offs.append(st.root + w * e_w)
+                area.append(am)
+                depth.append(wn[i] if d == 2 else 1.0)   # the strip's span of the 2D slice's depth
+        m = len(node)
+        self.node = np.array(node)
+        self.area = np.array(area)
+        self.y0 = np.array(offs).ravel()
+        r, c, v = [], [], []
+        for j, i in enumerate(self.node):       # Y_m = root + x axis + y normal (+ w e_w)
+            for a in range(d):
+                for comp, vec in ((0, st.axis), (1, st.normal)):
+                    if vec[a] != 0.0:
+                        r.append(j * d + a)
+                        c.append(3 * i + comp)
+                        v.append(vec[a])
+        self.P = sp.csr_matrix((v, (r, c)), shape=(m * d, rod.ndof))
+        k = np.repeat(self.kappa * self.area, d)
+        e = np.repeat(self.eta * self.area, d)
+        self.k, self.e = k, e
+        self.depth = np.repeat(np.array(depth), d)
+        self.K_p = (self.P.T @ sp.diags(k * self.depth) @ self.P).tocsr()
+        self.C_p = (self.P.T @ sp.diags(e * self.depth) @ self.P).tocsr()
+
+    @property
+    def n_markers(self) -> int:
+        return len(self.node)
+
+    def targets(self, q) -> np.ndarray:
+        return (self.P @ q + self.y0).reshape(-1, self.dim)
+
+    def _tie_force(self, q, v, X, U) -> np.ndarray:
+        Y = self.P @ q + self.y0
+        V = self.P @ v
+        return (self.k * (Y - X.ravel()) + self.e * (V - U.ravel())).reshape(-1, self.dim)
+
+    # ------------------------------------------------------------------ the fluid's response
+    def _spread(self, F, X):
+        self.f.fill(0.0)
+        self.transfer.spread(np.ascontiguousarray(F, dtype=self.f.dtype), X, self.f)
+        for a in range(self.dim):                       # remove the box mean (k = 0 mode)
+            self.f[a] -= self.f[a].mean()
+        return self.f
+
+    def mobility(self, X, dt) -> np.ndarray:
+        """``Mob[(i, a), (j, b)]``: the velocity of marker i along a per unit force on marker j
+        along b, through one linear Stokes step (``J B (S - <S>)``) at the positions X."""
+        fl = self.fluid
+        fs = fl.fourier
+        n = X.shape[0] * self.dim
+        mob = np.zeros((n, n))
+        e = np.zeros_like(X)
+        for col in range(n):
+            e.fill(0.0)
+            e.flat[col] = 1.0
+            f = self._spread(e, X)
+            sh, _ = fs.stokes_solve(fs.forward(f), fl.rho / dt, fl.mu)
+            u = fs.inverse(sh)
+            mob[:, col] = self.transfer.interpolate(np.ascontiguousarray(u, dtype=self.f.dtype), X).ravel()
+        return 0.5 * (mob + mob.T)                       # symmetric up to round-off (S = J^T)
+
+    def _coupling_matrix(self, X, dt):
+        """G and the structure's tie stiffness P^T D G P, from the mobility at the positions of
+        its last computation (refreshed once the markers have moved mobility_refresh h)."""
+        pending = getattr(self, "_mob_at", None)
+        if pending is not None:          # resumed: first the mobility the checkpoint used
+            self._mob_at = None
+            self._compute_coupling(pending, dt)
+        if self.X_mob is None or np.max(np.abs(X - self.X_mob)) > self.mobility_refresh * self.h:
+            self._compute_coupling(X, dt)
+        return self.G, self.K_imp
+
+    def _compute_coupling(self, X, dt):
+        mob = self.mob = self.mobility(X, dt)
+        eps = self.mobility_floor * np.linalg.eigvalsh(mob)[-1]
+        A = np.diag(1.0 / self.k) + 0.5 * dt * (mob + eps * np.eye(len(mob)))
+        self.G = np.linalg.inv(A)
+        self.G = 0.5 * (self.G + self.G.T)
+        DP = sp.diags(self.depth) @ self.P
+        self.K_imp = sp.csr_matrix(DP.T @ (self.G @ self.P.toarray()))
+        self.X_mob = X.copy()
+        self.mobility_updates += 1
+
+    def _free_velocity(self, state, dt):
+        """u_free: the fluid step from this state with no force (on a copy of the state)."""
+        st = self._scratch_state
+        if st is None:
+            st = self._scratch_state = self.fluid.new_state()
+        st.u[...] = state.u
+        st.n_old[...] = state.n_old
+        st.has_n_old = state.has_n_old
+        self.fluid.step(st, dt, None, False)
+        return st.u
+
+    def _step_implicit(self, state, dt, want_pressure):
+        ga, tr = self.ga, self.transfer
+        U0 = tr.interpolate(state.u, self.X)
+        X_half = self.X + 0.5 * dt * U0
+        u_free = self._free_velocity(state, dt)
+        self.u_mid[...] = state.u
+        self.u_mid += u_free
+        self.u_mid *= 0.5
+        X_tilde = self.X + dt * tr.interpolate(self.u_mid, X_half)
+        G, K_imp = self._coupling_matrix(X_half, dt)
+        r = self.P.T @ (self.depth * (G @ (X_tilde.ravel() - self.y0)))
+        ga.set_penalty(K_imp, sp.csr_matrix(K_imp.shape), r, at_end=True)
+        ga.step(dt)
+        self.F = (G @ (self.P @ ga.q + self.y0 - X_tilde.ravel())).reshape(-1, self.dim)
+        self._spread(self.F, X_half)
+        self.u_mid[...] = state.u
+        self.fluid.step(state, dt, self.f, want_pressure)
+        self.u_mid += state.u
+        self.u_mid *= 0.5
+        # the markers end where the solve put them (the same mobility the structure felt), so
+        # Y - X = F / k exactly and a mobility a little out of date cannot feed back; the slip
+        # is how far the fluid itself would have carried them elsewhere
+        X_new = X_tilde + 0.5 * dt * (self.mob @ self.F.ravel()).reshape(-1, self.dim)
+        X_fluid = self.X + dt * tr.interpolate(self.u_mid, X_half)
+        self.slip = float(np.max(np.linalg.norm(X_new - X_fluid, axis=1))) / self.h
+        self.X = X_new
+        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q) - self.X, axis=1))) / self.h
+
+    # ------------------------------------------------------------------ the step
+    def step(self, state, t: float, dt: float, want_pressure: bool = False):
+        if abs(dt - self.dt_built) > 1e-12 * dt:
+            raise ValueError("the penalty coupling was built for another time step")
+        if self.scheme == "implicit":
+            return self._step_implicit(state, dt, want_pressure)
+        ga, tr = self.ga, self.transfer
+        U0 = tr.interpolate(state.u, self.X)
+        X_half = self.X + 0.5 * dt * U0
+        r = self.P.T @ (self.depth * (self.k * (X_half.ravel() - self.y0) + self.e * U0.ravel()))
+        q0, v0 = ga.q.copy(), ga.v.copy()
+        ga.set_penalty(self.K_p, self.C_p, r)
+        ga.step(dt)
+        af = ga.af
+        self.F = (1 - af) * self._tie_force(ga.q, ga.v, X_half, U0) + af * self._tie_force(q0, v0, X_half, U0)
+        self._spread(self.F, X_half)
+        self.u_mid[...] = state.u
+        self.fluid.step(state, dt, self.f, want_pressure)
+        self.u_mid += state.u
+        self.u_mid *= 0.5
+        U = tr.interpolate(self.u_mid, X_half)
+        self.X = self.X + dt * U
+        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q) - self.X, axis=1))) / self.h
+
+    # ------------------------------------------------------------------ outputs
+    def box_positions(self) -> np.ndarray:
+        return self.st.to_box(self.ga.q)
+
+    def to_meshio(self):
+        """The rod's centreline in the box (VTU line cells), with its velocity and the clamp
+        marked (ParaView)."""
+        import meshio
+
+        x = self.box_positions()
+        V2 = np.stack([self.ga.v[0::3], self.ga.v[1::3]], axis=1)
+        v = V2[:, :1] * self.st.axis + V2[:, 1:2] * self.st.normal
+        pts = np.zeros((len(x), 3))
+        pts[:, :self.dim] = x
+        vel = np.zeros((len(x), 3))
+        vel[:, :self.dim] = v
+        return meshio.Mesh(pts, [("line", self.st.rod.elements)], point_data={"velocity": vel},
+                           cell_data={"segment": [self.st.element_segment.astype(np.int32)]})
+
+    # ------------------------------------------------------------------ state
+    def state_arrays(self) -> dict:
+        ga = self.ga
+        out = {"q": ga.q.copy(), "v": ga.v.copy(), "a": ga.a.copy(), "f_int": ga.f_int.copy(),
+               "markers": self.X.copy(), "t": np.array(ga.t)}
+        # where the mobility was last computed (NaN: not yet), for a bitwise resume
+        out["markers_mobility"] = self.X_mob.copy() if self.X_mob is not None else np.full_like(self.X, np.nan)
+        return out
+
+    def load_state_arrays(self, arrays: dict):
+        ga = self.ga
+        ga.q, ga.v, ga.a, ga.f_int = (np.array(arrays[k], float) for k in ("q", "v", "a", "f_int"))
+        ga.t = float(arrays["t"])
+        self.X = np.array(arrays["markers"], float)
+        self.X_mob = None
+        xm = np.array(arrays["markers_mobility"], float)
+        self._mob_at = None if np.isnan(xm).all() else xm

@@ -1,0 +1,76 @@
+"""Diagnostics of a structure coupled to the fluid (the probe protocol is :mod:`ibfsi.probe`).
+
+Rows: the tip's deflection along the rod's normal and along its axis (from the reference),
+the marker-structure gap and the markers' slip from the fluid in one step (both in grid cells;
+:mod:`ibfsi.coupling.penalty`), the clamp's reaction (force along the rod's axis and
+normal and moment; per unit depth in 2D) and the structure's kinetic + strain energy.
+
+Summary: ``max_gap_over_h``; ``tip_amplitude`` (largest |deflection|); ``tip_frequency_hz``
+from the tip's deflection sampled every step: the mean spacing of its successive downward
+crossings of the mean, each located by linear interpolation (None with fewer than two).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..probe import ALWAYS, PROBES, Probe, ProbeEntry
+
+
+def crossing_frequency(t, y) -> float | None:
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    if len(t) < 4:
+        return None
+    z = y - 0.5 * (y.max() + y.min())
+    idx = np.flatnonzero((z[:-1] > 0) & (z[1:] <= 0))
+    if len(idx) < 2:
+        return None
+    tc = t[idx] + (t[idx + 1] - t[idx]) * z[idx] / (z[idx] - z[idx + 1])
+    return float(1.0 / np.mean(np.diff(tc)))
+
+
+class StructureProbe(Probe):
+    name = "structure"
+    sample_every = 1
+
+    def __init__(self, model):
+        self.pc = model.structure
+        self.rod = self.pc.st.rod
+        self.t: list[float] = []
+        self.tip: list[float] = []
+
+    def _tip(self, q):
+        d = self.rod.positions(q)[-1] - self.rod.X0[-1]
+        return float(d[1]), float(d[0])
+
+    def sample(self, model):
+        self.t.append(model.t)
+        self.tip.append(self._tip(self.pc.ga.q)[0])
+
+    def row(self, model, fields):
+        ga = self.pc.ga
+        w, u = self._tip(ga.q)
+        out = {"tip_deflection": w, "tip_axial": u, "gap_over_h": self.pc.gap, "slip_over_h": self.pc.slip,
+               "structure_energy": ga.energy()}
+        R = ga.reaction.get("root")
+        if R is not None:
+            out.update(reaction_axial=float(R[0]), reaction_normal=float(R[1]), reaction_moment=float(R[2]))
+        return out
+
+    def summary(self, model, rows):
+        return {"max_gap_over_h": max(r["gap_over_h"] for r in rows),
+                "max_slip_over_h": max(r["slip_over_h"] for r in rows),
+                "tip_amplitude": max(abs(r["tip_deflection"]) for r in rows),
+                "tip_frequency_hz": crossing_frequency(self.t, self.tip)}
+
+    def get_state(self):
+        return {"t": self.t, "tip": self.tip}
+
+    def set_state(self, state):
+        self.t, self.tip = list(state["t"]), list(state["tip"])
+
+
+PROBES.register(ProbeEntry(
+    "structure", "tip deflection, marker gap, clamp reaction and energy of a coupled structure",
+    build=lambda case, model, dt: StructureProbe(model) if getattr(model, "structure", None) else None,
+    scope=ALWAYS))

@@ -1,0 +1,135 @@
+"""Validation of a massive, stiff structure coupled to the fluid (ibfsi.coupling.penalty), 2D.
+
+A clamped strip (a planar rod; 2D: a slice of unit depth through a strip of width b) released
+from rest, bent by a tip load:
+
+* fluid density near zero (rho_f / rho_s ~ 1e-6): the tip oscillates at the rod's first
+  natural frequency in vacuum (ibfsi.structure.modes on the same rod) within 1 %;
+* a brass-dense (8500 kg/m^3), 105 GPa strip in water at the fluid's CFL step (max CFL ~ 0.6),
+  ten periods: no blow-up, tie gap <= 0.1 h, the tip amplitude does not grow, and the
+  frequency changes by < 2 % when dt is halved (time convergence of the coupled scheme);
+* the partitioned penalty scheme (structure.coupling = "explicit", Kim & Peskin 2007 with
+  IBAMR's tie scaling) diverges at that step: why "implicit" is the default;
+* the structure's time-step gain: steps per period explicit (2 / omega_max of the rod) against
+  the coupled run's;
+* checkpoint and resume: bitwise the same diagnostics as the run without interruption.
+"""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ibfsi.io.case import loads_case
+from ibfsi.simulation import Simulation
+from ibfsi.structure.build import build_structure
+from ibfsi.structure.modes import explicit_step_limit, natural_modes
+
+STRIP = """[case]
+name = "strip"
+[grid]
+cells = [64, 64]
+length = [{L}, {L}]
+[fluid]
+density = {rho}
+viscosity = 1.0e-3
+[time]
+t_end = {t_end}
+dt = {dt}
+[output]
+rerun = false
+progress = false
+[structure]
+kind = "rod"
+root = [{root}, {mid}]
+initial_deflection = {w0}
+[[structure.segment]]
+length = {length}
+width = 0.01
+[[structure.segment.layer]]
+thickness = {thick}
+youngs_modulus = {E}
+density = {rho_s}
+"""
+
+
+def strip(**kw):
+    p = dict(L=0.1, rho=1000.0, t_end=0.46, dt=1.2e-3, root=0.025, mid=0.05, w0=2e-3, length=0.05,
+             thick=0.4e-3, E=105e9, rho_s=8500.0)
+    p.update(kw)
+    return STRIP.format(**p)
+
+
+def run(text, out, **overrides):
+    case = loads_case(text, overrides=overrides) if overrides else loads_case(text)
+    sim = Simulation(case, Path(out), overwrite=True, progress=False)
+    return sim.run(), sim
+
+
+def test_near_zero_fluid_density_gives_the_vacuum_frequency(tmp_path):
+    text = strip(L=0.2, rho=0.01, t_end=0.35, dt=8e-4, root=0.05, mid=0.1, w0=1e-3, length=0.1,
+                 thick=0.5e-3, E=100e9, rho_s=8000.0)
+    s, sim = run(text, tmp_path)
+    st = build_structure(sim.case)
+    f_vac, _ = natural_modes(st.rod, st.constraints, 1)
+    assert s["status"] == "completed"
+    assert s["tip_frequency_hz"] == pytest.approx(f_vac[0], rel=0.01)
+
+
+def test_brass_strip_in_water_at_the_cfl_step(tmp_path):
+    s, sim = run(strip(), tmp_path / "a")
+    assert s["status"] == "completed", s.get("reason")
+    assert 0.4 < s["max_cfl"] < 1.0                       # the fluid's own step limit
+    f = s["tip_frequency_hz"]
+    assert 0.46 * f >= 10                                  # ten periods
+    assert s["max_gap_over_h"] <= 0.1
+    rows = list(csv.DictReader((tmp_path / "a" / "diagnostics.csv").open()))
+    tip = np.array([float(r["tip_deflection"]) for r in rows])
+    assert np.abs(tip[len(tip) // 2:]).max() <= 2e-3 * (1 + 1e-9)   # no growth (water damps it)
+    s2, _ = run(strip(dt=6e-4), tmp_path / "b")
+    assert s2["tip_frequency_hz"] == pytest.approx(f, rel=0.02)
+    # the structure's step gain: an explicit scheme would need dt <= 2 / omega_max
+    st = build_structure(sim.case)
+    dt_explicit = explicit_step_limit(st.rod, st.constraints)
+    assert sim.dt / dt_explicit > 100
+
+
+def test_the_partitioned_scheme_diverges_at_that_step(tmp_path):
+    s, _ = run(strip(t_end=0.2), tmp_path, **{"structure.coupling": "explicit"})
+    assert s["status"] == "diverged"
+
+
+def test_sigkill_then_resume_is_bitwise(tmp_path):
+    """SIGKILL after the first checkpoint, ``--resume``: the same diagnostics, bit for bit, as
+    the run without interruption (the structure's state, its markers and the position of its
+    last mobility are in the checkpoint)."""
+    import os
+    import signal
+    import time
+
+    text = strip(t_end=0.12)
+    text = text.replace("progress = false", "progress = false\ncheckpoint_every = 0.03")
+    (tmp_path / "case.toml").write_text(text)
+    s_full, _ = run(text, tmp_path / "full")
+    out = tmp_path / "part"
+    p = subprocess.Popen([sys.executable, "-m", "ibfsi.cli", "run", str(tmp_path / "case.toml"), "--out",
+                          str(out), "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    while not (out / "checkpoint.npz").exists() and p.poll() is None:
+        time.sleep(0.005)
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    summ = out / "summary.json"
+    assert not summ.exists() or json.loads(summ.read_text())["status"] != "completed"
+    r = subprocess.run([sys.executable, "-m", "ibfsi.cli", "run", "--resume", str(out), "--quiet"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    a = (tmp_path / "full" / "diagnostics.csv").read_text()
+    b = (out / "diagnostics.csv").read_text()
+    assert a == b
+    sb = json.loads(summ.read_text())
+    for k in ("tip_amplitude", "tip_frequency_hz", "max_gap_over_h", "max_slip_over_h"):
+        assert sb[k] == s_full[k], k
