@@ -128,7 +128,8 @@ def build_structure_coupling(case, fluid, grid):
 
     s = case.structure
     st = build_structure(case)
-    ga = GeneralizedAlpha(st.rod, st.constraints, rho_inf=s.rho_infinity)
+    ga = GeneralizedAlpha(st.rod, st.constraints, rho_inf=s.rho_infinity,
+                          variant="bossak" if s.coupling == "implicit" else "chung_hulbert")
     if s.initial_deflection:
         rod = st.rod
         EI_tip = rod.EI[-1]

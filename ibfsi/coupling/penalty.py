@@ -47,10 +47,13 @@ in water diverged at dt = T/16).  ``k -> infinity`` is the exact no-slip constra
 closer than a kernel width make Mob nearly singular; in those directions the fluid hardly
 moves, G would be the bare penalty k, and a mobility a little out of date then feeds back (a
 k = 2.5e4 rho h / dt^2 tie diverged within 300 steps with the mobility refreshed every 0.25 h).
-The floor ``eps = mobility_floor * max eig(Mob)`` (default 0.01) bounds G there; chosen as
-the smallest floor with which the brass strip of tests/validation/test_structure_fluid.py ran
-stably at its fluid CFL step with the mobility refreshed every 0.25 h.  ``u_free`` costs
-one more fluid step (from a copy of the state) per step.
+The floor ``eps = mobility_floor * max eig(Mob)`` bounds G there.  Defaults (chosen on
+numerical criteria only, before comparing with any reference): the brass strip of
+tests/validation/test_structure_fluid.py must run stably at its fluid CFL step (CFL ~ 0.5) and
+its frequency must change by < 2 % when dt is halved, in 2D and 3D.  A floor of 0.01 ran stably
+but put a spurious beat into the 3D strip (its frequency 17.0 Hz at dt = 3e-4 s); 0.001 with
+the mobility refreshed every 0.1 h met both (3D: 21.61 and 21.74 Hz at dt = 3e-4 and
+1.5e-4 s; 2D: 22.47 and 22.27 Hz at dt = 1.2e-3 and 6e-4 s).
 
 A clamped structure pushes on the fluid with a net force that its support balances; in a
 periodic box that net force would accelerate all the fluid for ever, so its mean (the k = 0
@@ -71,7 +74,7 @@ from .transfer import Transfer
 class PenaltyCoupling:
     def __init__(self, fluid, structure, grid, dt: float, *, density: float, kernel: str = "ib4",
                  stiffness_factor: float = 2.5, damping_factor: float = 1.5, integrator=None,
-                 scheme: str = "implicit", mobility_refresh: float = 0.25, mobility_floor: float = 0.01):
+                 scheme: str = "implicit", mobility_refresh: float = 0.1, mobility_floor: float = 0.001):
         self.fluid, self.st, self.grid = fluid, structure, grid
         self.dim = grid.dim
         self.transfer = Transfer(grid, kernel)

@@ -16,7 +16,11 @@ and lost 0.3 % with 0.8, at 100 steps per period (tests/validation/test_structur
         + (1 - alpha_f) f_int(q_{n+1}) + alpha_f f_int(q_n) = f_ext(t_{n+1-alpha_f})
 
 (the forces are interpolated, not the displacements: Erlicher, Bonaventura & Bursi 2002,
-Comput. Mech. 28:83).  Second order in dt and unconditionally stable for linear systems, so
+Comput. Mech. 28:83).  The Bossak variant (Wood, Bossak & Zienkiewicz 1980, Int. J. Numer.
+Meth. Engng. 15:1562), ``alpha_f = 0``, ``alpha_m = (rho_inf - 1)/(rho_inf + 1)``, balances the
+forces at t_{n+1}: the coupled runs use it, because the fluid's added mass acts through the
+ties at the step's end (:mod:`ibfsi.coupling.penalty`) and must meet the structure's forces
+at the same time.  Second order in dt and unconditionally stable for linear systems, so
 the structure's stiffness and density do not limit the step.  The Newton matrix is
 ``(1 - alpha_m) / (beta dt^2) M + (1 - alpha_f) K_t(q)`` on the free dofs.
 """
@@ -43,12 +47,18 @@ def _small(dq, rod) -> bool:
 
 class GeneralizedAlpha:
     def __init__(self, rod, constraints: Constraints, rho_inf: float = 0.8,
-                 tol: float = 1e-10, max_iter: int = 25):
+                 tol: float = 1e-10, max_iter: int = 25, variant: str = "chung_hulbert"):
         if not 0.0 <= rho_inf <= 1.0:
             raise ValueError(f"rho_inf must be in [0, 1], got {rho_inf}")
         self.rod, self.con = rod, constraints
-        self.am = (2 * rho_inf - 1) / (rho_inf + 1)
-        self.af = rho_inf / (rho_inf + 1)
+        if variant == "chung_hulbert":
+            self.am = (2 * rho_inf - 1) / (rho_inf + 1)
+            self.af = rho_inf / (rho_inf + 1)
+        elif variant == "bossak":   # forces at t_{n+1}, only the inertia interpolated
+            self.am = (rho_inf - 1) / (rho_inf + 1)
+            self.af = 0.0
+        else:
+            raise ValueError(f"variant {variant!r}: use chung_hulbert or bossak")
         self.gamma = 0.5 - self.am + self.af
         self.beta = 0.25 * (1 - self.am + self.af) ** 2
         self.tol, self.max_iter = tol, max_iter

@@ -46,9 +46,9 @@ KEYS = {
                     "response inside the structure's solve; stable for light structures in water) or "
                     "explicit (the partitioned penalty IB method of Kim & Peskin 2007)",
                     choices=("implicit", "explicit")),
-    "mobility_refresh": Key("float", 0.25, "implicit coupling: recompute the fluid's mobility at the "
+    "mobility_refresh": Key("float", 0.1, "implicit coupling: recompute the fluid's mobility at the "
                             "markers when they have moved this many grid cells", gt=0),
-    "mobility_floor": Key("float", 0.01, "implicit coupling: floor added to the fluid's mobility at the "
+    "mobility_floor": Key("float", 0.001, "implicit coupling: floor added to the fluid's mobility at the "
                           "markers, as a fraction of its largest eigenvalue", min=0),
     "penalty_stiffness": Key("float", None, "tie spring kappa = c rho h / dt^2 per unit area (default: "
                              "2.5 explicit, IBAMR's target points; 2.5e4 implicit, nearly no-slip)", gt=0),
