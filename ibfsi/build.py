@@ -127,6 +127,18 @@ def build_structure_coupling(case, fluid, grid):
     from .structure.integrator import GeneralizedAlpha, static_solve
 
     s = case.structure
+    remove_mean = s.remove_mean_force if s.remove_mean_force is not None else s.kind != "held"
+    common = dict(density=case.fluid.density, scheme=s.coupling, mobility_refresh=s.mobility_refresh,
+                  mobility_floor=s.mobility_floor, damping_factor=s.penalty_damping,
+                  stiffness_factor=s.penalty_stiffness or (2.5e4 if s.coupling == "implicit" else 2.5),
+                  remove_mean_force=remove_mean, driving_force=s.driving_force)
+    _, dt = uniform_step(case)
+    if s.kind == "held":
+        from .structure.held import held_ball
+
+        center = s.center if s.center is not None else np.asarray(grid.length, float) / 2
+        body = held_ball(center, s.radius, s.marker_spacing or default_mesh_spacing(min(grid.h)))
+        return PenaltyCoupling(fluid, body, grid, dt, **common)
     st = build_structure(case)
     ga = GeneralizedAlpha(st.rod, st.constraints, rho_inf=s.rho_infinity,
                           variant="bossak" if s.coupling == "implicit" else "chung_hulbert")
@@ -145,11 +157,7 @@ def build_structure_coupling(case, fluid, grid):
             q = static_solve(rod, st.constraints, fe, load_steps=4, q0=q)
         ga.q = q
     ga.start()
-    _, dt = uniform_step(case)
-    return PenaltyCoupling(fluid, st, grid, dt, density=case.fluid.density, integrator=ga,
-                           stiffness_factor=s.penalty_stiffness or (2.5e4 if s.coupling == "implicit" else 2.5),
-                           damping_factor=s.penalty_damping, scheme=s.coupling,
-                           mobility_refresh=s.mobility_refresh, mobility_floor=s.mobility_floor)
+    return PenaltyCoupling(fluid, st, grid, dt, integrator=ga, **common)
 
 
 def build_model(case):

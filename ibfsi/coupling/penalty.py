@@ -68,14 +68,22 @@ import math
 import numpy as np
 import scipy.sparse as sp
 
+from .. import backend
 from .transfer import Transfer
 
 
 class PenaltyCoupling:
     def __init__(self, fluid, structure, grid, dt: float, *, density: float, kernel: str = "ib4",
                  stiffness_factor: float = 2.5, damping_factor: float = 1.5, integrator=None,
-                 scheme: str = "implicit", mobility_refresh: float = 0.1, mobility_floor: float = 0.001):
+                 scheme: str = "implicit", mobility_refresh: float = 0.1, mobility_floor: float = 0.001,
+                 remove_mean_force: bool = True, driving_force=None):
+        from ..structure.held import HeldBody
+
         self.fluid, self.st, self.grid = fluid, structure, grid
+        self.held = isinstance(structure, HeldBody)
+        if self.held and scheme != "implicit":
+            raise ValueError("a held body uses the implicit coupling")
+        self.remove_mean = remove_mean_force
         self.dim = grid.dim
         self.transfer = Transfer(grid, kernel)
         self.h = min(grid.h)
@@ -84,9 +92,14 @@ class PenaltyCoupling:
         self.dt_built = dt
         self.ga = integrator
         self._layout()
-        self.X = (self.P @ self.ga.q + self.y0).reshape(-1, self.dim)
-        dtype = np.float64
+        self.X = self.targets(self.ga.q if self.ga is not None else None)
+        dtype = backend.real_dtype()
         self.f = np.zeros(grid.vector_shape, dtype=dtype)
+        self.f_drive = None
+        if driving_force is not None and any(driving_force):
+            self.f_drive = np.zeros(grid.vector_shape, dtype=dtype)
+            for a in range(self.dim):
+                self.f_drive[a] = driving_force[a]
         self.u_mid = np.zeros(grid.vector_shape, dtype=dtype)
         self.F = np.zeros_like(self.X)
         self.gap = 0.0
@@ -102,6 +115,19 @@ class PenaltyCoupling:
 
     # ------------------------------------------------------------------ markers
     def _layout(self):
+        if self.held:   # fixed targets: Y = y0, no structure unknowns
+            b, d = self.st, self.dim
+            self.node = np.arange(len(b.points))
+            self.area = b.areas
+            self.y0 = b.points.ravel().copy()
+            self.P = sp.csr_matrix((len(b.points) * d, 0))
+            self.k = np.repeat(self.kappa * self.area, d)
+            self.e = np.repeat(self.eta * self.area, d)
+            self.depth = np.ones(len(b.points) * d)
+            return
+        self._layout_rod()
+
+    def _layout_rod(self):
         """Markers at the rod's nodes (2D), or at each node across the width at spacing <= h/2
         (3D, along the box axis that is neither the rod's axis nor its normal); each with its
         share of the rod's length (2D) or surface (3D)."""
@@ -156,6 +182,8 @@ class PenaltyCoupling:
         return len(self.node)
 
     def targets(self, q) -> np.ndarray:
+        if self.held:
+            return self.y0.reshape(-1, self.dim).copy()
         return (self.P @ q + self.y0).reshape(-1, self.dim)
 
     def _tie_force(self, q, v, X, U) -> np.ndarray:
@@ -164,11 +192,14 @@ class PenaltyCoupling:
         return (self.k * (Y - X.ravel()) + self.e * (V - U.ravel())).reshape(-1, self.dim)
 
     # ------------------------------------------------------------------ the fluid's response
-    def _spread(self, F, X):
+    def _spread(self, F, X, drive: bool = False):
         self.f.fill(0.0)
         self.transfer.spread(np.ascontiguousarray(F, dtype=self.f.dtype), X, self.f)
-        for a in range(self.dim):                       # remove the box mean (k = 0 mode)
-            self.f[a] -= self.f[a].mean()
+        if self.remove_mean:
+            for a in range(self.dim):                   # remove the box mean (k = 0 mode)
+                self.f[a] -= self.f[a].mean()
+        if drive and self.f_drive is not None:
+            self.f += self.f_drive
         return self.f
 
     def mobility(self, X, dt) -> np.ndarray:
@@ -206,7 +237,7 @@ class PenaltyCoupling:
         self.G = np.linalg.inv(A)
         self.G = 0.5 * (self.G + self.G.T)
         DP = sp.diags(self.depth) @ self.P
-        self.K_imp = sp.csr_matrix(DP.T @ (self.G @ self.P.toarray()))
+        self.K_imp = None if self.held else sp.csr_matrix(DP.T @ (self.G @ self.P.toarray()))
         self.X_mob = X.copy()
         self.mobility_updates += 1
 
@@ -218,7 +249,7 @@ class PenaltyCoupling:
         st.u[...] = state.u
         st.n_old[...] = state.n_old
         st.has_n_old = state.has_n_old
-        self.fluid.step(st, dt, None, False)
+        self.fluid.step(st, dt, self.f_drive, False)
         return st.u
 
     def _step_implicit(self, state, dt, want_pressure):
@@ -231,11 +262,14 @@ class PenaltyCoupling:
         self.u_mid *= 0.5
         X_tilde = self.X + dt * tr.interpolate(self.u_mid, X_half)
         G, K_imp = self._coupling_matrix(X_half, dt)
-        r = self.P.T @ (self.depth * (G @ (X_tilde.ravel() - self.y0)))
-        ga.set_penalty(K_imp, sp.csr_matrix(K_imp.shape), r, at_end=True)
-        ga.step(dt)
-        self.F = (G @ (self.P @ ga.q + self.y0 - X_tilde.ravel())).reshape(-1, self.dim)
-        self._spread(self.F, X_half)
+        if self.held:
+            self.F = (G @ (self.y0 - X_tilde.ravel())).reshape(-1, self.dim)
+        else:
+            r = self.P.T @ (self.depth * (G @ (X_tilde.ravel() - self.y0)))
+            ga.set_penalty(K_imp, sp.csr_matrix(K_imp.shape), r, at_end=True)
+            ga.step(dt)
+            self.F = (G @ (self.P @ ga.q + self.y0 - X_tilde.ravel())).reshape(-1, self.dim)
+        self._spread(self.F, X_half, drive=True)
         self.u_mid[...] = state.u
         self.fluid.step(state, dt, self.f, want_pressure)
         self.u_mid += state.u
@@ -247,7 +281,7 @@ class PenaltyCoupling:
         X_fluid = self.X + dt * tr.interpolate(self.u_mid, X_half)
         self.slip = float(np.max(np.linalg.norm(X_new - X_fluid, axis=1))) / self.h
         self.X = X_new
-        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q) - self.X, axis=1))) / self.h
+        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q if ga else None) - self.X, axis=1))) / self.h
 
     # ------------------------------------------------------------------ the step
     def step(self, state, t: float, dt: float, want_pressure: bool = False):
@@ -264,17 +298,19 @@ class PenaltyCoupling:
         ga.step(dt)
         af = ga.af
         self.F = (1 - af) * self._tie_force(ga.q, ga.v, X_half, U0) + af * self._tie_force(q0, v0, X_half, U0)
-        self._spread(self.F, X_half)
+        self._spread(self.F, X_half, drive=True)
         self.u_mid[...] = state.u
         self.fluid.step(state, dt, self.f, want_pressure)
         self.u_mid += state.u
         self.u_mid *= 0.5
         U = tr.interpolate(self.u_mid, X_half)
         self.X = self.X + dt * U
-        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q) - self.X, axis=1))) / self.h
+        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q if ga else None) - self.X, axis=1))) / self.h
 
     # ------------------------------------------------------------------ outputs
     def box_positions(self) -> np.ndarray:
+        if self.held:
+            return self.X.copy()
         return self.st.to_box(self.ga.q)
 
     def to_meshio(self):
@@ -282,6 +318,12 @@ class PenaltyCoupling:
         marked (ParaView)."""
         import meshio
 
+        if self.held:   # the surface points (vertices) with their tie forces
+            pts = np.zeros((len(self.X), 3))
+            pts[:, :self.dim] = self.X
+            F = np.zeros((len(self.X), 3))
+            F[:, :self.dim] = self.F
+            return meshio.Mesh(pts, [("vertex", np.arange(len(pts))[:, None])], point_data={"force": F})
         x = self.box_positions()
         V2 = np.stack([self.ga.v[0::3], self.ga.v[1::3]], axis=1)
         v = V2[:, :1] * self.st.axis + V2[:, 1:2] * self.st.normal
@@ -295,6 +337,9 @@ class PenaltyCoupling:
     # ------------------------------------------------------------------ state
     def state_arrays(self) -> dict:
         ga = self.ga
+        if self.held:
+            mob = self.X_mob.copy() if self.X_mob is not None else np.full_like(self.X, np.nan)
+            return {"markers": self.X.copy(), "markers_mobility": mob, "F": self.F.copy()}
         out = {"q": ga.q.copy(), "v": ga.v.copy(), "a": ga.a.copy(), "f_int": ga.f_int.copy(),
                "markers": self.X.copy(), "t": np.array(ga.t)}
         # where the mobility was last computed (NaN: not yet), for a bitwise resume
@@ -303,6 +348,12 @@ class PenaltyCoupling:
 
     def load_state_arrays(self, arrays: dict):
         ga = self.ga
+        if self.held:
+            self.X = np.array(arrays["markers"], float)
+            self.F = np.array(arrays["F"], float)
+            xm = np.array(arrays["markers_mobility"], float)
+            self.X_mob, self._mob_at = None, (None if np.isnan(xm).all() else xm)
+            return
         ga.q, ga.v, ga.a, ga.f_int = (np.array(arrays[k], float) for k in ("q", "v", "a", "f_int"))
         ga.t = float(arrays["t"])
         self.X = np.array(arrays["markers"], float)

@@ -370,8 +370,9 @@ def _check_structure(data: dict, d: int, err) -> None:
     check(s, lambda key, msg: err("structure", key, msg))
     if s["kind"] == "none":
         return
-    if s["root"] is not None and len(s["root"]) != d:
-        err("structure", "root", f"has {len(s['root'])} entries for a {d}D grid")
+    for key in ("root", "center", "driving_force"):
+        if s[key] is not None and len(s[key]) != d:
+            err("structure", key, f"has {len(s[key])} entries for a {d}D grid")
     if data["body"]["shape"] != "none":
         err("structure", "kind", f"a case holds one immersed object: [body] shape = "
             f"{data['body']['shape']!r} and [structure] kind = {s['kind']!r}; remove one")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from ..keys import REQUIRED, Key
 
-STRUCTURE_KINDS = ("none", "rod")
+STRUCTURE_KINDS = ("none", "rod", "held")
 
 LAYER = (
     ("name", Key("str", "", "a label (printed with the section)")),
@@ -32,7 +32,17 @@ SEGMENT = (
 
 KEYS = {
     "kind": Key("str", "none", "a structure with its own mass and stiffness (rod: a planar "
-                "geometrically exact beam)", choices=STRUCTURE_KINDS),
+                "geometrically exact beam) or a rigid body held in place (held: a circle in 2D, a "
+                "sphere in 3D, its surface tied to fixed targets)", choices=STRUCTURE_KINDS),
+    "radius": Key("float", None, "held: the body's radius", unit="m", gt=0),
+    "center": Key("floats", None, "held: the body's centre (default: the box centre)", unit="m", length=(2, 3)),
+    "marker_spacing": Key("float", None, "held: the surface points' spacing (default: half a grid cell)",
+                          unit="m", gt=0),
+    "driving_force": Key("floats", None, "a uniform force density on the fluid (a mean pressure "
+                         "gradient), e.g. driving flow past a held body", unit="N/m^3", length=(2, 3)),
+    "remove_mean_force": Key("bool", None, "remove the box mean of the ties' force from the fluid "
+                             "(default: true for a clamped rod, whose support takes the reaction; "
+                             "false for a held body, whose drag balances driving_force)"),
     "root": Key("floats", None, "position of the root (default: the box centre)", unit="m", length=(2, 3)),
     "angle": Key("float", 0.0, "direction root -> tip, from the x axis towards the last axis",
                  unit="deg", min=-360, max=360),
@@ -66,6 +76,15 @@ def check(s: dict, err) -> None:
         if s["segment"]:
             err("kind", "segments are given but kind = 'none'; set kind = 'rod'")
         return
+    if s["kind"] == "held":
+        if s["radius"] is None:
+            err("radius", "is required for kind = 'held'")
+        if s["segment"]:
+            err("segment", "a held body has no segments (they belong to kind = 'rod')")
+        return
+    for key in ("radius", "center", "marker_spacing"):
+        if s[key] is not None:
+            err(key, f"applies to kind = 'held' only, not {s['kind']!r}")
     if not s["segment"]:
         err("segment", f"kind = {s['kind']!r} needs at least one [[structure.segment]]")
     for i, seg in enumerate(s["segment"]):

@@ -70,7 +70,48 @@ class StructureProbe(Probe):
         self.t, self.tip = list(state["t"]), list(state["tip"])
 
 
+class HeldProbe(Probe):
+    """A held body: its drag (the sum of its tie forces; per unit depth in 2D), the fluid's mean
+    (superficial) velocity over the box, and the drag normalised as the periodic-array results
+    are: 2D ``F / (mu U)`` (Sangani & Acrivos 1982), 3D ``K = F / (6 pi mu a U)`` (Zick & Homsy
+    1982), along the driving force's direction."""
+
+    name = "held"
+
+    def __init__(self, model, case):
+        self.pc = model.structure
+        self.mu = case.fluid.viscosity
+        self.a = case.structure.radius
+        d = np.asarray(case.structure.driving_force or np.eye(model.grid.dim)[0], float)
+        self.e = d / np.linalg.norm(d)
+
+    def row(self, model, fields):
+        F = -self.pc.F.sum(axis=0)          # on the body: the ties pull the fluid by +F
+        U = np.array([float(model.state.u[a].mean()) for a in range(model.grid.dim)])
+        Fe, Ue = float(F @ self.e), float(U @ self.e)
+        out = {"drag": Fe, "mean_velocity": Ue, "gap_over_h": self.pc.gap}
+        if Ue != 0 and self.mu > 0:
+            out["drag_number"] = Fe / (self.mu * Ue) if model.grid.dim == 2 else Fe / (6 * np.pi * self.mu * self.a * Ue)
+        return out
+
+    def summary(self, model, rows):
+        last = rows[-1]
+        n = max(2, len(rows) // 10)
+        tail = [r.get("drag_number") for r in rows[-n:] if r.get("drag_number") is not None]
+        return {"drag_number": last.get("drag_number"), "drag": last["drag"],
+                "mean_velocity": last["mean_velocity"],
+                "drag_number_change_last_tenth": (max(tail) - min(tail)) / abs(tail[-1]) if tail else None,
+                "max_gap_over_h": max(r["gap_over_h"] for r in rows)}
+
+
+def _build(case, model, dt):
+    pc = getattr(model, "structure", None)
+    if pc is None:
+        return None
+    return HeldProbe(model, case) if pc.held else StructureProbe(model)
+
+
 PROBES.register(ProbeEntry(
-    "structure", "tip deflection, marker gap, clamp reaction and energy of a coupled structure",
-    build=lambda case, model, dt: StructureProbe(model) if getattr(model, "structure", None) else None,
-    scope=ALWAYS))
+    "structure", "a coupled structure: tip deflection, marker gap, clamp reaction and energy of a "
+    "rod; drag and mean velocity past a held body",
+    build=_build, scope=ALWAYS))

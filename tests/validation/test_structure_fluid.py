@@ -133,3 +133,41 @@ def test_sigkill_then_resume_is_bitwise(tmp_path):
     sb = json.loads(summ.read_text())
     for k in ("tip_amplitude", "tip_frequency_hz", "max_gap_over_h", "max_slip_over_h"):
         assert sb[k] == s_full[k], k
+
+
+ARRAY_2D = """[case]
+name = "array2d"
+[grid]
+cells = [{n}, {n}]
+length = [1.0, 1.0]
+[fluid]
+density = 1.0
+viscosity = 1.0
+[time]
+t_end = 1.0
+dt = 5.0e-3
+[output]
+rerun = false
+progress = false
+[structure]
+kind = "held"
+radius = 0.126156626101008
+driving_force = [1.0, 0.0]
+"""
+
+
+def test_square_array_of_held_cylinders_matches_sangani_acrivos(tmp_path):
+    """Stokes flow through a square array of cylinders at solid fraction phi = pi a^2 / L^2 =
+    0.05, driven by a uniform force density G (a mean pressure gradient): Sangani & Acrivos
+    (1982) give F / (mu U) = 15.56 (F the drag per unit length, U the mean velocity).  At steady
+    state the drag balances the driving force (F = G L^2).  a = 8 and 16 cells: the error must
+    fall by at least 2x and be within 5 % at 16 cells per radius."""
+    out = {}
+    for n in (64, 128):
+        s, _ = run(ARRAY_2D.format(n=n), tmp_path / str(n))
+        assert s["status"] == "completed"
+        assert s["drag"] == pytest.approx(1.0, rel=2e-3)             # force balance, steady
+        assert s["drag_number_change_last_tenth"] < 2e-3
+        out[n] = s["drag_number"]
+    err = {n: abs(v / 15.56 - 1) for n, v in out.items()}
+    assert err[128] < 0.05 and err[64] / err[128] > 2.0, out
