@@ -104,6 +104,32 @@ def _solid_volume(case) -> float:
     return (2 * r) ** case.dim
 
 
+def structure_bytes(case) -> float:
+    """A coupled structure's dense arrays: the implicit coupling's mobility, its regularised
+    inverse and the work copies of the solve, 4 (m d)^2 float64 for m markers (the rod's
+    nodes, times the markers across its width in 3D; a held body's surface points), plus a
+    second fluid state for the force-free step."""
+    s = case.data["structure"]
+    if s["kind"] == "none":
+        return 0.0
+    g = case.data["grid"]
+    d = len(g["cells"])
+    h = min(L / n for L, n in zip(g["length"], g["cells"]))
+    sp = h / 2
+    if s["kind"] == "held":
+        sp = s["marker_spacing"] or sp
+        a = s["radius"]
+        m = 2 * math.pi * a / sp if d == 2 else 4 * math.pi * a * a / sp ** 2
+    else:
+        el = s["element_length"] or sp
+        m = 0.0
+        for seg in s["segment"]:
+            n_along = max(2, math.ceil(seg["length"] / el))
+            m += n_along * (1 if d == 2 else max(1, math.ceil(seg["width"] / sp)))
+    dense = 4 * (m * d) ** 2 * 8 if s["coupling"] == "implicit" else 0.0
+    return dense + 3 * d * math.prod(g["cells"]) * 8
+
+
 def estimate(case) -> dict:
     """{part: bytes} and "total" for the peak of a run of ``case``."""
     r = 4 if case.backend.precision == "f32" else 8
@@ -114,6 +140,7 @@ def estimate(case) -> dict:
     parts = {k: v * n * r for k, v in field_counts(d, case.has_body).items()}
     parts["stencil ghost copies"] = padded_fields(d) * n_pad * r   # Taichi fields of the default precision
     parts["solid"] = solid_bytes(case, r)
+    parts["structure"] = structure_bytes(case)
     parts["process baseline"] = PROCESS_BASELINE + (RERUN_SDK if case.output.rerun else 0.0)
     parts["total"] = sum(parts.values())
     return parts

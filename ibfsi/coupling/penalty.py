@@ -141,7 +141,7 @@ class PenaltyCoupling:
             np.add.at(wn, rod.elements[:, k], st.widths)
             np.add.at(cnt, rod.elements[:, k], 1)
         wn /= cnt
-        rows, node, offs, area, depth = [], [], [], [], []
+        node, offs, area, depth = [], [], [], []
         e_w = np.zeros(d)
         if d == 3:
             e_w[1] = 1.0

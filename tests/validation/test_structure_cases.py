@@ -140,3 +140,12 @@ def test_a_structure_run_writes_outputs_that_paraview_and_rerun_open(tmp_path):
 def test_a_body_and_a_structure_are_refused_together():
     with pytest.raises(CaseError, match="one immersed object"):
         loads_case(STRIP + '[body]\nshape = "disk"\nradius = 0.01\n[material]\nshear_modulus = 10.0\n')
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "cases" / "robots").glob("*.toml"))
+                         + sorted((ROOT / "cases" / "validation").glob("*.toml")), ids=lambda p: p.stem)
+def test_robot_and_validation_cases_validate(path):
+    from ibfsi.io.case import load_case
+
+    case = load_case(path)
+    assert case.data["structure"]["kind"] in ("rod", "held")

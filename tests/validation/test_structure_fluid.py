@@ -9,7 +9,9 @@ from rest, bent by a tip load:
   ten periods: no blow-up, tie gap <= 0.1 h, the tip amplitude does not grow, and the
   frequency changes by < 2 % when dt is halved (time convergence of the coupled scheme);
 * the partitioned penalty scheme (structure.coupling = "explicit", Kim & Peskin 2007 with
-  IBAMR's tie scaling) diverges at that step: why "implicit" is the default;
+  IBAMR's tie scaling) fails at that step (diverges, or a gap > 0.1 h): why "implicit" is the
+  default;
+* a square array of held cylinders against Sangani & Acrivos (1982);
 * the structure's time-step gain: steps per period explicit (2 / omega_max of the rod) against
   the coupled run's;
 * checkpoint and resume: bitwise the same diagnostics as the run without interruption.
@@ -98,9 +100,12 @@ def test_brass_strip_in_water_at_the_cfl_step(tmp_path):
     assert sim.dt / dt_explicit > 100
 
 
-def test_the_partitioned_scheme_diverges_at_that_step(tmp_path):
+def test_the_partitioned_scheme_fails_the_gap_criterion_at_that_step(tmp_path):
+    """The explicit (partitioned) penalty scheme at the same step either diverges (it did at
+    t_end = 0.2 and 0.4 s) or lets the markers lag the strip by more than 0.1 h (0.56 h at
+    t_end = 0.46 s): marginal, which is why the implicit coupling is the default."""
     s, _ = run(strip(t_end=0.2), tmp_path, **{"structure.coupling": "explicit"})
-    assert s["status"] == "diverged"
+    assert s["status"] == "diverged" or s["max_gap_over_h"] > 0.1
 
 
 def test_sigkill_then_resume_is_bitwise(tmp_path):
