@@ -1,13 +1,16 @@
 """The translation layer: a validated case becomes the model's objects.
 
-This module (with the registry entries' own builders) is the one place that reads
-a case; every constructor it calls takes explicit arguments:
+This module, with the registry entries' own builders and the structure's builder
+(:mod:`ibfsi.structure.build`), turns a case into objects; every constructor it calls
+takes explicit arguments:
 
 * :func:`build_model`: the grid, the Navier-Stokes solver, the initial velocity
   (``fluid.initial`` registry), and the immersed body;
 * :func:`build_body`: the mesh with its fibres (``body.shape`` registry), the neo-Hookean
   material (its `material.law` entry, ibfsi.solid.laws), the activation
   (``activation.pattern`` registry), the transfer points;
+* :func:`build_structure_coupling`: a ``[structure]`` (a rod or a held body), its integrator
+  and its coupling to the fluid (:mod:`ibfsi.coupling.penalty`);
 * :func:`make_probes`: the probes (``PROBES`` registry) of this case.
 """
 
@@ -57,7 +60,7 @@ def build_mesh(case, grid) -> SolidMesh:
     except ValueError as e:
         if b.shape != "mesh":
             raise
-        from .io.case import CaseError
+        from .errors import CaseError
 
         raise CaseError([f"{case.source}: [body] mesh_file: {e}"]) from None
     if mesh.body_data is not None and case.activation.muscle == "all":
@@ -105,7 +108,7 @@ def initial_velocity(case, grid) -> np.ndarray:
     except (OSError, ValueError) as e:
         if f.initial != "file":
             raise
-        from .io.case import CaseError
+        from .errors import CaseError
 
         raise CaseError([f"{case.source}: [fluid] initial_file: {e}"]) from None
 

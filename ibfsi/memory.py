@@ -159,7 +159,7 @@ def available_bytes() -> float | None:
 
 def check(case) -> None:
     """Raise CaseError when the estimated peak exceeds the available memory (see module doc)."""
-    from .io.case import CaseError
+    from .errors import CaseError
 
     limit_gb = case.backend.memory_limit_gb
     if limit_gb == 0:

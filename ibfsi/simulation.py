@@ -66,7 +66,7 @@ class Simulation:
         self.case = case
         self.out = Path(out_dir)
         self.resume = resume
-        from .io.case import CaseError
+        from .errors import CaseError
 
         try:   # the kernel library, before any check below imports a kernel module
             kernel_lib.select(case.backend.kernels)

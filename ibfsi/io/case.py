@@ -26,12 +26,7 @@ import tomli_w
 from .schema import REQUIRED, SCHEMA, Key, shapes_of_dim
 
 
-class CaseError(ValueError):
-    """A case document is invalid; ``messages`` lists each problem."""
-
-    def __init__(self, messages: list[str]):
-        self.messages = list(messages)
-        super().__init__("\n".join(self.messages))
+from ..errors import CaseError  # noqa: E402,F401  (defined on the ground floor; re-exported here)
 
 
 _PYTYPES = {"float": float, "int": int, "bool": bool, "str": str,

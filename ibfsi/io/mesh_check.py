@@ -119,7 +119,7 @@ def check_case_mesh(case) -> list[str]:
     """Raise CaseError for a bad user mesh of ``case`` (no-op for other shapes); return warnings."""
     if case.body.shape != "mesh":
         return []
-    from .case import CaseError
+    from ..errors import CaseError
 
     g_cells, g_len = case.grid.cells, case.grid.length
     h = min(L / n for L, n in zip(g_len, g_cells))

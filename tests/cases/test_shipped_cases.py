@@ -15,7 +15,7 @@ ALL = sorted(p.stem for p in CASES.glob("*.toml"))
 PAPER = [n for n in ALL if n.endswith("_paper")]
 RUNNABLE = [n for n in ALL if n not in PAPER]
 # Summary metrics of each runnable case after 3 steps, recorded from the code at 09948d1 (before
-# the issue-14 restructuring): a refactor that changes behaviour changes these numbers.
+# a restructuring of the modules): a refactor that changes behaviour changes these numbers.
 # Regenerate (only for a deliberate change of physics, and say so in the commit):
 #   IBFSI_UPDATE_REFERENCES=1 python -m pytest tests/cases -k few_steps
 REFERENCE = Path(__file__).with_name("reference_summaries.json")

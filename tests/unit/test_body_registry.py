@@ -1,4 +1,4 @@
-"""Adding a body shape is one module plus its registration (issue 14): a tiny square, defined
+"""Adding a body shape is one module plus its registration: a tiny square, defined
 here and nowhere else, is validated, documented and run like a shipped shape."""
 
 import numpy as np

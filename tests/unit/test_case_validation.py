@@ -1,4 +1,4 @@
-"""Case validation (issue 5): every malformed case fails early with its own message.
+"""Case validation: every malformed case fails early with its own message.
 
 * A table of malformed cases: each is a small edit of a valid case and must give
   ``case.toml: [section] key: <gist>`` -- the section, the key and what is wrong.

@@ -428,7 +428,7 @@ def test_gather_not_a_sweep_dir(tmp_path, capsys):
     assert "not a sweep directory" in capsys.readouterr().err
 
 
-# ------------------------------------------------------------------ authenticated dask (issue 25)
+# ------------------------------------------------------------------ authenticated dask
 def _write_pems(sec, d: Path) -> dict:
     """The temporary credentials' PEM contents as files (what a user passes as tls_* keys)."""
     d.mkdir()

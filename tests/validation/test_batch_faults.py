@@ -1,4 +1,4 @@
-"""Faults of batch work, each provoked for real (issue 16):
+"""Faults of batch work, each provoked for real:
 
 * a sweep point's process killed with SIGKILL mid-run: recorded as failed with the signal, the
   other points finish, and a rerun of the sweep resumes that point from its checkpoint;

@@ -1,4 +1,4 @@
-"""Validation of the jellyfish model (issue 4), reduced 2D mode at a coarse CI grid.
+"""Validation of the jellyfish model, reduced 2D mode at a coarse CI grid.
 
 * Symmetry: a ``uniform`` activation of the mirror-symmetric bell section gives no turn
   (|angle| < 1e-8 deg, round-off), the section stays mirror-symmetric (x -> -x), both

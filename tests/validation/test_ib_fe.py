@@ -1,4 +1,4 @@
-"""Validation of the IB/FE coupling (issue 3).
+"""Validation of the IB/FE coupling.
 
 * Pressurised ring: steady interior-minus-exterior pressure vs the exact
   T ln(R_o/R_i) (radial equilibrium under uniform hoop stress), within 5 % at 64^2

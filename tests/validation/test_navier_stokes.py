@@ -1,4 +1,4 @@
-"""Validation of the periodic MAC Navier-Stokes solver (issue 2).
+"""Validation of the periodic MAC Navier-Stokes solver.
 
 * Second-order convergence against the exact translating, decaying Taylor-Green
   vortex (scikit-fem style: polyfit of log error against log h, |rate - 2| < 0.2).

@@ -1,5 +1,5 @@
 """One writer per run directory and per sweep directory, and checkpoints that are not trusted
-blindly (issue 25), each tried for real with two processes.
+blindly, each tried for real with two processes.
 
 * run / run: a second ``ibfsi run --overwrite`` into a directory another run is writing exits 4
   with one line naming the directory and the holder's host and pid; the first run is untouched

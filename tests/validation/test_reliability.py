@@ -1,4 +1,4 @@
-"""Reliability of long runs (issue 5): checkpoints and restart, divergence guard, signals,
+"""Reliability of long runs: checkpoints and restart, divergence guard, signals,
 run directories, manifest and reproducibility.
 
 Every run is ``python -m ibfsi.cli run cases/taylor_green_2d.toml`` in a subprocess at

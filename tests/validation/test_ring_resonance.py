@@ -1,4 +1,4 @@
-"""The reduced 2D mode's resonance (issue 12): a three-point, coarse ring sweep.
+"""The reduced 2D mode's resonance: a three-point, coarse ring sweep.
 
 One bidirectional pulse on the margin ring (``cases/ring_resonance_2d.toml`` at 128^2,
 the laptop grid of ``cases/sweeps/ring_resonance_2d.toml``), mu = 100 Pa, at

@@ -1,4 +1,4 @@
-"""Soak (issue 16; not in the default suite: ``python -m pytest -q -m slow tests/validation/test_soak.py -s``).
+"""Soak (not in the default suite: ``python -m pytest -q -m slow tests/validation/test_soak.py -s``).
 
 A 16-point 2D sweep on 2 workers; while it runs, random points' ``ibfsi run`` processes are
 SIGKILLed; the sweep is rerun until every point is completed.  Every point's final summary
