@@ -119,18 +119,23 @@ def test_sigkill_then_resume_is_bitwise(tmp_path):
     text = strip(t_end=0.12)
     text = text.replace("progress = false", "progress = false\ncheckpoint_every = 0.03")
     (tmp_path / "case.toml").write_text(text)
-    s_full, _ = run(text, tmp_path / "full")
+
+    def cli(*args):   # one thread: the bitwise contract holds for a fixed thread count
+        return [sys.executable, "-m", "ibfsi.cli", "run", *map(str, args), "--quiet", "--threads", "1"]
+
+    r = subprocess.run(cli(tmp_path / "case.toml", "--out", tmp_path / "full"), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    s_full = json.loads((tmp_path / "full" / "summary.json").read_text())
     out = tmp_path / "part"
-    p = subprocess.Popen([sys.executable, "-m", "ibfsi.cli", "run", str(tmp_path / "case.toml"), "--out",
-                          str(out), "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    p = subprocess.Popen(cli(tmp_path / "case.toml", "--out", out), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
     while not (out / "checkpoint.npz").exists() and p.poll() is None:
         time.sleep(0.005)
     os.kill(p.pid, signal.SIGKILL)
     p.wait()
     summ = out / "summary.json"
     assert not summ.exists() or json.loads(summ.read_text())["status"] != "completed"
-    r = subprocess.run([sys.executable, "-m", "ibfsi.cli", "run", "--resume", str(out), "--quiet"],
-                       capture_output=True, text=True)
+    r = subprocess.run(cli("--resume", out), capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     a = (tmp_path / "full" / "diagnostics.csv").read_text()
     b = (out / "diagnostics.csv").read_text()
