@@ -86,12 +86,13 @@ class SweepRun:
         return [Run(self.path / r["dir"]) for r in self.results if (self.path / str(r["dir"]) / "case.toml").exists()]
 
 
-def run(case: str | Path | dict, out=None, overrides: dict[str, Any] | None = None, *,
-        threads: int | None = None, overwrite: bool = False, progress: bool = False) -> Run:
-    """Run a case (a file path or a case dictionary of sections) into ``out`` and return the Run.
-    Raises ``ibfsi.io.case.CaseError`` for an invalid case (its ``messages`` name the keys)."""
+def resolve(case: str | Path | dict, out=None, overrides: dict[str, Any] | None = None,
+            threads: int | None = None):
+    """(the validated Case, its run directory): the one place that turns what a user gives
+    (a file path or a dictionary of sections, overrides, a thread count) into a case and
+    applies the defaults of a run (``runs/<case.name>``); ``ibfsi run`` uses it too.
+    Raises ``ibfsi.errors.CaseError`` for an invalid case (its ``messages`` name the keys)."""
     from .io.case import load_case, loads_case
-    from .simulation import Simulation
 
     overrides = dict(overrides or {})
     if threads is not None:   # an ordinary override, validated with the case
@@ -102,7 +103,16 @@ def run(case: str | Path | dict, out=None, overrides: dict[str, Any] | None = No
         c = loads_case(tomli_w.dumps(case), source="<dict>", base_dir=Path.cwd(), overrides=overrides)
     else:
         c = load_case(case, overrides)
-    out = Path(out) if out is not None else Path("runs") / c["case.name"]
+    return c, (Path(out) if out is not None else Path("runs") / c["case.name"])
+
+
+def run(case: str | Path | dict, out=None, overrides: dict[str, Any] | None = None, *,
+        threads: int | None = None, overwrite: bool = False, progress: bool = False) -> Run:
+    """Run a case (a file path or a case dictionary of sections) into ``out`` and return the Run.
+    Raises ``ibfsi.errors.CaseError`` for an invalid case (its ``messages`` name the keys)."""
+    from .simulation import Simulation
+
+    c, out = resolve(case, out, overrides, threads)
     Simulation(c, out, overwrite=overwrite, progress=progress).run()
     return Run(out)
 

@@ -28,24 +28,24 @@ def _die_with_parent() -> None:
 
 
 def _cmd_run(args) -> int:
-    from .io.case import CaseError, load_case, parse_override
+    from .api import resolve
+    from .io.case import CaseError, parse_override
     from .simulation import EXIT_CODES, RunDirError, Simulation, resume_case
 
     _die_with_parent()
     try:
         # --threads is an ordinary override, validated with the case (backend.threads >= 0)
-        threads = {} if args.threads is None else {"backend.threads": args.threads}
         if args.resume:
             if args.case:
                 raise RunDirError("give either CASE or --resume DIR, not both")
+            threads = {} if args.threads is None else {"backend.threads": args.threads}
             case = resume_case(args.resume, threads)
             out = Path(args.resume)
         else:
             if not args.case:
                 raise RunDirError("missing CASE.toml (or --resume DIR)")
             overrides = dict(parse_override(s) for s in args.set or [])
-            case = load_case(args.case, {**overrides, **threads})
-            out = Path(args.out or Path("runs") / case.case.name)
+            case, out = resolve(args.case, args.out, overrides, args.threads)   # the API's defaults
         sim = Simulation(case, out, resume=bool(args.resume), overwrite=args.overwrite,
                          progress=False if args.quiet else None)
         summary = sim.run()

@@ -66,21 +66,9 @@ class Simulation:
         self.case = case
         self.out = Path(out_dir)
         self.resume = resume
-        from .errors import CaseError
+        from .preflight import check as preflight
 
-        try:   # the kernel library, before any check below imports a kernel module
-            kernel_lib.select(case.backend.kernels)
-        except ValueError as e:
-            raise CaseError([str(e)]) from None
-        from .stability import check_time_step
-
-        check_time_step(case)  # before the run directory is touched
-        from .memory import check as check_memory
-
-        check_memory(case)     # before anything is allocated
-        from .io.mesh_check import check_case_mesh
-
-        for w in check_case_mesh(case):  # a bad user mesh: CaseError before Taichi or the run dir
+        for w in preflight(case):   # before the run directory is touched or anything allocated
             print(w, file=sys.stderr)
         self._check_run_dir(overwrite)
         be = case.backend

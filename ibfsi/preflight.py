@@ -1,0 +1,35 @@
+"""One preflight: every check a run makes before it touches its directory or allocates.
+
+``check(case)`` runs, in order, and raises :class:`ibfsi.errors.CaseError` at the first that
+fails (the message names the key):
+
+1. the kernel library (``backend.kernels``), selected before anything imports a kernel module;
+2. the time step against the stability estimate (:mod:`ibfsi.stability`);
+3. the peak-memory estimate against the memory available (:mod:`ibfsi.memory`);
+4. a user mesh file's checks (:mod:`ibfsi.io.mesh_check`), whose warnings it returns.
+
+The case's own cross-checks (keys that involve each other) ran when it was validated
+(:func:`ibfsi.io.case.validate`).
+"""
+
+from __future__ import annotations
+
+from . import kernel_lib
+from .errors import CaseError
+
+
+def check(case) -> list[str]:
+    """Run the preflight checks; returns the warnings to print (CaseError on failure)."""
+    try:
+        kernel_lib.select(case.backend.kernels)
+    except ValueError as e:
+        raise CaseError([str(e)]) from None
+    from .stability import check_time_step
+
+    check_time_step(case)
+    from .memory import check as check_memory
+
+    check_memory(case)
+    from .io.mesh_check import check_case_mesh
+
+    return list(check_case_mesh(case))
