@@ -78,7 +78,7 @@ class SweepRun:
 
     @property
     def results(self) -> list[dict]:
-        from .studies.report_data import read_results_csv
+        from .studies.report.data import read_results_csv
 
         return read_results_csv(self.path / "results.csv")
 

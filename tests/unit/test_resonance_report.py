@@ -12,7 +12,7 @@ import pytest
 
 from ibfsi import cli
 from ibfsi.io.output import write_csv
-from ibfsi.studies.resonance import peak_vertex
+from ibfsi.studies.report.resonance import peak_vertex
 
 R, RHO = 0.02, 1000.0
 

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from .paper import PEAK_EXPONENT
-from .report_data import as_float
-from .report_format import code_list, fmt, md_table, pyplot
+from .data import as_float
+from .format import code_list, fmt, md_table, pyplot
 
 SHAPE, PATTERN, MU, RHO, RADIUS, TAU = ("body.shape", "activation.pattern", "material.shear_modulus",
                                         "fluid.density", "body.radius", "activation.passage_time")

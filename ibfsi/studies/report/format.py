@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .report_data import has_values
+from .data import has_values
 
 DPI = 100
 FIGSIZE = (6.0, 4.0)

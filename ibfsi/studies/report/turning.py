@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from .paper import PEAK_EXPONENT, REFERENCE_MODULUS
-from .report_data import (Series, activation_wave_speed, as_float, cycles_of, dirs_of,
+from .data import (Series, activation_wave_speed, as_float, cycles_of, dirs_of,
                           read_time_series, series_by_modulus)
-from .report_format import (FIGSIZE, FLIP_NOTE, code_list, flip_sign, fmt, md_table, missing_note,
+from .format import (FIGSIZE, FLIP_NOTE, code_list, flip_sign, fmt, md_table, missing_note,
                             plot_vs_ca, pyplot, save_figure)
 
 

@@ -9,9 +9,9 @@ import json
 import math
 from pathlib import Path
 
-from .results import collect_rows
-from .rundir import points_of_dir, read_stored_case
-from .spec import SweepError
+from ..results import collect_rows
+from ..rundir import points_of_dir, read_stored_case
+from ..spec import SweepError
 
 MU = "material.shear_modulus"
 TAU = "activation.passage_time"

@@ -17,11 +17,11 @@ report says what is missing):
 * hyperextension and contraction versus c_a (Fig. 3);
 * turn angle versus time for three wave speeds (Fig. 6, from diagnostics.csv);
 * turn angle per cycle of multi-cycle runs (Fig. 8, ``turn_angle_per_cycle_deg``);
-* the ring resonance of ring sweeps (:mod:`ibfsi.studies.resonance`).
+* the ring resonance of ring sweeps (:mod:`ibfsi.studies.report.resonance`).
 
-This module assembles the report; the data are read by :mod:`ibfsi.studies.report_data`,
-the sections written by :mod:`ibfsi.studies.report_sections`,
-:mod:`ibfsi.studies.report_turning` and :mod:`ibfsi.studies.resonance`.
+This package assembles the report; the data are read by :mod:`.data` (formatting helpers in
+:mod:`.format`, the paper's constants in :mod:`.paper`), the sections written by
+:mod:`.sections`, :mod:`.turning` and :mod:`.resonance`.
 """
 
 from __future__ import annotations
@@ -30,13 +30,13 @@ import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
-from ..io.output import atomic_write_text
+from ...io.output import atomic_write_text
 from . import resonance
-from .report_data import load_dir
-from .report_format import md_table
-from .report_sections import section_cycles, section_runs, section_wave_speed
-from .report_turning import section_circulation, section_deformation, section_time, section_turning
-from .rundir import DONE
+from .data import load_dir
+from .format import md_table
+from .sections import section_cycles, section_runs, section_wave_speed
+from .turning import section_circulation, section_deformation, section_time, section_turning
+from ..rundir import DONE
 
 
 def _figures_index(figs: dict[str, list[str]]) -> list[str]:

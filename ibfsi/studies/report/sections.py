@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from .paper import PAPER, PAPER_WAVE_SPEED, PAPER_WAVE_SPEED_DEVIATION, paper_wave_speed
-from .report_data import MU, SweepData, activation_wave_speed, as_float, dirs_of
-from .report_format import (FIGSIZE, code_list, flip_sign, fmt, fmt_range, md_table, missing_note,
+from .data import MU, SweepData, activation_wave_speed, as_float, dirs_of
+from .format import (FIGSIZE, code_list, flip_sign, fmt, fmt_range, md_table, missing_note,
                             pyplot, save_figure)
-from .rundir import DONE
+from ..rundir import DONE
 
 
 # ---------------------------------------------------------------- runs
