@@ -135,6 +135,8 @@ def build_structure_coupling(case, fluid, grid):
                   mobility_floor=s.mobility_floor, damping_factor=s.penalty_damping,
                   stiffness_factor=s.penalty_stiffness or (2.5e4 if s.coupling == "implicit" else 2.5),
                   remove_mean_force=remove_mean, driving_force=s.driving_force)
+    if s.kind == "rod":
+        common["marker_spacing"] = s.marker_spacing
     _, dt = uniform_step(case)
     if s.kind == "held":
         from .structure.held import held_ball

@@ -115,13 +115,12 @@ def structure_bytes(case) -> float:
     g = case.data["grid"]
     d = len(g["cells"])
     h = min(L / n for L, n in zip(g["length"], g["cells"]))
-    sp = h / 2
+    sp = s["marker_spacing"] or h / 2
     if s["kind"] == "held":
-        sp = s["marker_spacing"] or sp
         a = s["radius"]
         m = 2 * math.pi * a / sp if d == 2 else 4 * math.pi * a * a / sp ** 2
     else:
-        el = s["element_length"] or sp
+        el = s["element_length"] or h / 2
         m = 0.0
         for seg in s["segment"]:
             n_along = max(2, math.ceil(seg["length"] / el))

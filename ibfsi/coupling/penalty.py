@@ -76,7 +76,7 @@ class PenaltyCoupling:
     def __init__(self, fluid, structure, grid, dt: float, *, density: float, kernel: str = "ib4",
                  stiffness_factor: float = 2.5, damping_factor: float = 1.5, integrator=None,
                  scheme: str = "implicit", mobility_refresh: float = 0.1, mobility_floor: float = 0.001,
-                 remove_mean_force: bool = True, driving_force=None):
+                 remove_mean_force: bool = True, driving_force=None, marker_spacing: float | None = None):
         from ..structure.held import HeldBody
 
         self.fluid, self.st, self.grid = fluid, structure, grid
@@ -84,6 +84,7 @@ class PenaltyCoupling:
         if self.held and scheme != "implicit":
             raise ValueError("a held body uses the implicit coupling")
         self.remove_mean = remove_mean_force
+        self.marker_spacing = marker_spacing
         self.dim = grid.dim
         self.transfer = Transfer(grid, kernel)
         self.h = min(grid.h)
@@ -129,8 +130,8 @@ class PenaltyCoupling:
 
     def _layout_rod(self):
         """Markers at the rod's nodes (2D), or at each node across the width at spacing <= h/2
-        (3D, along the box axis that is neither the rod's axis nor its normal); each with its
-        share of the rod's length (2D) or surface (3D)."""
+        or ``marker_spacing`` (3D, along the box axis that is neither the rod's axis nor its
+        normal); each with its share of the rod's length (2D) or surface (3D)."""
         st, rod, d = self.st, self.st.rod, self.dim
         ds = np.zeros(rod.n)
         ds[:-1] += rod.l0 / 2
@@ -149,7 +150,7 @@ class PenaltyCoupling:
             if d == 2:
                 ws, a = [0.0], [ds[i]]
             else:
-                nw = max(1, math.ceil(wn[i] / (self.h / 2) - 1e-9))
+                nw = max(1, math.ceil(wn[i] / (self.marker_spacing or self.h / 2) - 1e-9))
                 ws = list((np.arange(nw) + 0.5) / nw * wn[i] - wn[i] / 2)
                 a = [ds[i] * wn[i] / nw] * nw
             for w, am in zip(ws, a):

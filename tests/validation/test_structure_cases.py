@@ -47,6 +47,7 @@ density = 8000.0
 
 
 def modes_cli(tmp_path, text, *extra):
+    tmp_path.mkdir(parents=True, exist_ok=True)
     case = tmp_path / "case.toml"
     case.write_text(text)
     out = tmp_path / "modes"
@@ -149,3 +150,20 @@ def test_robot_and_validation_cases_validate(path):
 
     case = load_case(path)
     assert case.data["structure"]["kind"] in ("rod", "held")
+
+
+def test_segments_can_be_set_on_the_command_line(tmp_path):
+    """``--set structure.segment=[...]`` (a TOML array of inline tables) replaces the segments
+    and is validated like the file: here a strip twice as long, whose first frequency is a
+    quarter of the original one (f ~ 1/L^2)."""
+    seg = ("structure.segment=[{length = 0.2, width = 0.01, layer = [{thickness = 0.5e-3, "
+           "youngs_modulus = 100.0e9, density = 8000.0}]}]")
+    r1, out1 = modes_cli(tmp_path / "a", STRIP, "--count", "1")
+    r2, out2 = modes_cli(tmp_path / "b", STRIP, "--count", "1", "--set", seg)
+    assert r1.returncode == 0 and r2.returncode == 0, r2.stderr
+    f1 = json.loads((out1 / "modes.json").read_text())["f_vacuum_hz"][0]
+    f2 = json.loads((out2 / "modes.json").read_text())["f_vacuum_hz"][0]
+    assert f2 == pytest.approx(f1 / 4, rel=2e-3)
+    bad = seg.replace("length = 0.2", "lenght = 0.2")
+    r3, out3 = modes_cli(tmp_path / "c", STRIP, "--set", bad)
+    assert r3.returncode == 3 and "[0].lenght: unknown key" in r3.stderr and not out3.exists()
