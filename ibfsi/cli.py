@@ -69,10 +69,11 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_modes(args) -> int:
-    from .io.case import CaseError, load_case, parse_override
+    from .api import resolve
+    from .io.case import CaseError, parse_override
 
     try:
-        case = load_case(args.case, dict(parse_override(x) for x in args.set or []))
+        case, run_dir = resolve(args.case, None, dict(parse_override(x) for x in args.set or []))
         s = case.data["structure"]
         if s["kind"] == "none":
             raise CaseError([f"{case.source}: [structure] kind: natural modes need a structure "
@@ -90,7 +91,7 @@ def _cmd_modes(args) -> int:
 
     table, st, shapes = modes_table(case, args.count, in_fluid=not args.vacuum)
     print(format_table(table))
-    out = Path(args.out or Path("runs") / case.case.name / "modes")
+    out = Path(args.out) if args.out else run_dir / "modes"
     for p in write_modes(out, table, st, shapes):
         print(f"wrote {p}")
     return 0

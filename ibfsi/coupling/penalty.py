@@ -270,18 +270,27 @@ class PenaltyCoupling:
             ga.set_penalty(K_imp, sp.csr_matrix(K_imp.shape), r, at_end=True)
             ga.step(dt)
             self.F = (G @ (self.P @ ga.q + self.y0 - X_tilde.ravel())).reshape(-1, self.dim)
+        X_fluid = self._fluid_step(state, dt, want_pressure, X_half)
+        # the markers end where the solve put them (the same mobility the structure felt), so
+        # Y - X = F / k exactly and a mobility a little out of date cannot feed back; the slip
+        # is how far the fluid itself would have carried them elsewhere
+        X_new = X_tilde + 0.5 * dt * (self.mob @ self.F.ravel()).reshape(-1, self.dim)
+        self.slip = float(np.max(np.linalg.norm(X_new - X_fluid, axis=1))) / self.h
+        self._end_step(X_new)
+
+    def _fluid_step(self, state, dt, want_pressure, X_half) -> np.ndarray:
+        """Spread the ties' force ``self.F`` at X_half, step the fluid with it, and return where
+        the fluid carries the markers: ``X^n + dt J(X_half) (u^n + u^{n+1}) / 2``."""
         self._spread(self.F, X_half, drive=True)
         self.u_mid[...] = state.u
         self.fluid.step(state, dt, self.f, want_pressure)
         self.u_mid += state.u
         self.u_mid *= 0.5
-        # the markers end where the solve put them (the same mobility the structure felt), so
-        # Y - X = F / k exactly and a mobility a little out of date cannot feed back; the slip
-        # is how far the fluid itself would have carried them elsewhere
-        X_new = X_tilde + 0.5 * dt * (self.mob @ self.F.ravel()).reshape(-1, self.dim)
-        X_fluid = self.X + dt * tr.interpolate(self.u_mid, X_half)
-        self.slip = float(np.max(np.linalg.norm(X_new - X_fluid, axis=1))) / self.h
+        return self.X + dt * self.transfer.interpolate(self.u_mid, X_half)
+
+    def _end_step(self, X_new) -> None:
         self.X = X_new
+        ga = self.ga
         self.gap = float(np.max(np.linalg.norm(self.targets(ga.q if ga else None) - self.X, axis=1))) / self.h
 
     # ------------------------------------------------------------------ the step
@@ -299,14 +308,7 @@ class PenaltyCoupling:
         ga.step(dt)
         af = ga.af
         self.F = (1 - af) * self._tie_force(ga.q, ga.v, X_half, U0) + af * self._tie_force(q0, v0, X_half, U0)
-        self._spread(self.F, X_half, drive=True)
-        self.u_mid[...] = state.u
-        self.fluid.step(state, dt, self.f, want_pressure)
-        self.u_mid += state.u
-        self.u_mid *= 0.5
-        U = tr.interpolate(self.u_mid, X_half)
-        self.X = self.X + dt * U
-        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q if ga else None) - self.X, axis=1))) / self.h
+        self._end_step(self._fluid_step(state, dt, want_pressure, X_half))
 
     # ------------------------------------------------------------------ outputs
     def box_positions(self) -> np.ndarray:

@@ -57,15 +57,17 @@ def added_mass_matrix(rod, mass_per_length):
     return sp.coo_matrix((Me.ravel(), (rod._rows, rod._cols)), shape=(rod.ndof, rod.ndof)).tocsr()
 
 
-def wet_modes(rod, constraints, widths, density, viscosity, count=4, iterations=60):
+def wet_modes(rod, constraints, widths, density, viscosity, count=4, iterations=60, f_vac=None):
     """Frequencies in a viscous fluid with Sader's (1998) added mass on each element (width
-    ``widths[e]``), each mode iterated to the frequency at which Gamma is evaluated."""
+    ``widths[e]``), each mode iterated to the frequency at which Gamma is evaluated, from the
+    vacuum frequencies ``f_vac`` (computed if not given)."""
     from .sader import added_mass_per_length
 
     fr = constraints.free
     _, K = rod.force_and_tangent(rod.reference())
     Kf = K[fr][:, fr].tocsc()
-    f_vac, _ = natural_modes(rod, constraints, count)
+    if f_vac is None:
+        f_vac, _ = natural_modes(rod, constraints, count)
     out = []
     for k, f in enumerate(f_vac):
         for _ in range(iterations):

@@ -28,7 +28,7 @@ def modes_table(case, count: int | None = None, in_fluid: bool = True) -> dict:
     out["steps_per_period_case_dt"] = float(1 / f_vac[0] / dt_case)
     if in_fluid:
         fl = case.data["fluid"]
-        _, f_wet = wet_modes(st.rod, st.constraints, st.widths, fl["density"], fl["viscosity"], k)
+        _, f_wet = wet_modes(st.rod, st.constraints, st.widths, fl["density"], fl["viscosity"], k, f_vac=f_vac)
         out["f_fluid_sader_hz"] = [float(f) for f in f_wet]
         out["fluid"] = {"density": fl["density"], "viscosity": fl["viscosity"]}
         out["drop_pct"] = [float(100 * (1 - w / v)) for w, v in zip(f_wet, f_vac)]
