@@ -551,6 +551,9 @@ def edited_bases(draw):
             "str": st.sampled_from(spec.choices) if spec.choices else st.text(max_size=6),
             "floats": st.lists(st.floats(min_value=-0.5, max_value=2.0), min_size=1, max_size=4),
             "ints": st.lists(st.integers(-1, 40), min_size=1, max_size=4),
+            # arrays of tables ([[structure.segment]]): tables of the spec's own keys
+            "tables": st.lists(st.dictionaries(st.sampled_from([n for n, _ in spec.fields] or ["x"]),
+                                               values, max_size=3), max_size=2),
         }[spec.kind]
         doc.setdefault(sec, {})[key] = draw(plausible | values)
     return doc
