@@ -27,15 +27,67 @@ def _metrics(summary: dict) -> dict:
             and not isinstance(v, bool) and math.isfinite(v)}
 
 
-def _tolerance(key: str, ref: float) -> float:
-    """Parallel force spreading adds in a varying order, so two runs agree to round-off, not
-    bitwise: allow 1e-7 relative (a displacement of 4e-10 m carries the round-off of positions
-    of 4e-2 m), 1e-10 absolute for angles (deg) and excursions (% of r) that are round-off by
-    symmetry, and only round-off for the discrete divergence."""
+EPS = 2.220446049250313e-16   # f64 unit round-off (np.finfo(float).eps); the shipped cases run in f64
+SAFETY = 100.0                # on each round-off estimate below (sums over up to ~1e4 terms)
+REL_PHYSICAL = 1e-10          # physical quantities: see _tolerance
+
+
+def _tolerance(key: str, ref: float, case: dict) -> float:
+    """How far a summary metric may move between machines (Taichi compiles for the host CPU:
+    vector width, FMA and the parallel spreading's order of additions change the last bits).
+
+    The bound is eps times the size of the terms the metric is made of, times the steps n,
+    times SAFETY, plus REL_PHYSICAL |ref|:
+
+    * displacements (``swim_distance*``) are differences of node positions, whose terms are
+      coordinates of size X = the largest box length: ``eps X n``;
+    * speeds (``swim_speed*``) are those over t_end: ``eps X n / t_end``;
+    * excursions (``*_pct``, % of r) and angles (``*_deg``) are position differences over a
+      lever arm of at least one cell h (the smallest spacing): ``100 eps X n / h`` and
+      ``deg(eps X n / h)``;
+    * ratios of O(1) terms (``min_J``, ``*volume_change``, ``*area_change``, ``aspect_*``)
+      and relative errors (``l2_error_*``: ||u - u_exact|| / ||u_exact||, a difference of
+      terms of size 1 relative): ``eps n``;
+    * the discrete divergence is round-off itself: 1e-12 absolute;
+    * everything else (energies, CFL, decay rates, errors, pressures) is made of terms of its
+      own size, but round-off enters them through the solid's stresses, which after 3 steps
+      come from F - I ~ 1e-7 (a displacement over a cell) and so carry up to eps / |F - I|
+      relative.  Measured between two x86-64 machines (the reference's and an AMD EPYC's), the
+      largest such difference was 4e-13 relative (kinetic_energy_final of bell_turn_3d):
+      REL_PHYSICAL = 1e-10 leaves a factor 250 above it and sits 1e4 below a 1e-6 change.
+
+    A round-off-sized displacement (1.9e-13 m on positions of 4e-2 m: bell_turn_3d, which
+    moved by 7e-18 m between machines) then compares to 5e-15 m instead of 1e-7 of its own
+    size (2e-20 m), which no machine guaranteed.
+    ``test_reference_catches_a_perturbed_constant`` shows that a 1e-6 change of a physics
+    constant still fails."""
     if "divergence" in key:
         return 1e-12
-    floor = 1e-10 if key.endswith(("_deg", "_pct")) else 1e-20
-    return 1e-7 * abs(ref) + floor
+    n = max(int(round(case["time.t_end"] / case["time.dt"])), 1)
+    X = max(case["grid.length"])
+    h = min(L / c for L, c in zip(case["grid.length"], case["grid.cells"]))
+    roundoff = SAFETY * EPS * n
+    if key.startswith("swim_distance"):
+        floor = roundoff * X
+    elif key.startswith("swim_speed"):
+        floor = roundoff * X / case["time.t_end"]
+    elif key.endswith("_pct"):
+        floor = 100.0 * roundoff * X / h
+    elif key.endswith("_deg"):
+        floor = math.degrees(roundoff * X / h)
+    elif (key == "min_J" or key.endswith(("volume_change", "area_change"))
+          or key.startswith(("aspect_", "l2_error"))):
+        floor = roundoff
+    else:
+        floor = 0.0
+    return REL_PHYSICAL * abs(ref) + floor
+
+
+def _changed(name: str, got: dict, case: dict) -> dict:
+    """The metrics of ``got`` that moved from the stored reference beyond ``_tolerance``."""
+    ref = json.loads(REFERENCE.read_text())[name]
+    assert set(ref) <= set(got), f"metrics no longer reported: {sorted(set(ref) - set(got))}"
+    return {k: (got[k], ref[k]) for k in ref if abs(got[k] - ref[k]) > _tolerance(k, ref[k], case)}
 
 
 @pytest.mark.parametrize("name", PAPER)
@@ -63,10 +115,22 @@ def test_case_runs_a_few_steps(name, tmp_path):
         refs[name] = got
         REFERENCE.write_text(json.dumps(refs, indent=1, sort_keys=True) + "\n")
         return
-    ref = json.loads(REFERENCE.read_text())[name]
-    assert set(ref) <= set(got), f"metrics no longer reported: {sorted(set(ref) - set(got))}"
-    bad = {k: (got[k], ref[k]) for k in ref if abs(got[k] - ref[k]) > _tolerance(k, ref[k])}
+    bad = _changed(name, got, sim.case)
     assert not bad, f"{name}: summary metrics changed (got, reference): {bad}"
+
+
+@pytest.mark.parametrize("key", ["material.shear_modulus", "fluid.viscosity", "fluid.density"])
+def test_reference_catches_a_perturbed_constant(key, tmp_path):
+    """The tolerances still see a real change: bell_turn_2d with one physics constant
+    multiplied by 1 + 1e-6 must move some summary metric beyond its tolerance."""
+    name = "bell_turn_2d"
+    case = load_case(CASES / f"{name}.toml")
+    dt = case["time.dt"]
+    s, sim = run_case(name, tmp_path, **{"time.t_end": 3 * dt, "output.diagnostics_every": dt,
+                                         key: case[key] * (1 + 1e-6)})
+    bad = _changed(name, _metrics(s), sim.case)
+    print(f"{key} x (1 + 1e-6): moved beyond tolerance: {sorted(bad)}")
+    assert bad, f"{key} x (1 + 1e-6) left every metric within tolerance"
 
 
 def test_main_job_writes_mesh_series_and_rerun(tmp_path):
