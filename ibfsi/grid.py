@@ -8,6 +8,14 @@ axis ``a``; ``u_a[I]`` sits on the *low* face of cell ``I``:
 (the jax-cfd convention: offset 0 along ``a``, 1/2 elsewhere).
 
 A vector field is one array of shape ``(d, N_1, ..., N_d)``.
+
+``geometry = "axisymmetric"`` (two axes, r then z): the meridional half-plane
+``0 <= r < R``, ``0 <= z < L_z`` of a swirl-free axisymmetric flow, with the same
+staggering: ``u_r[i, j]`` on the low r-face of cell ``(i, j)`` (``r = i h_r``; ``i = 0`` is
+the axis, where ``u_r = 0``; the wall face ``r = R`` is not stored, ``u_r = 0`` there),
+``u_z[i, j]`` at ``r = (i + 1/2) h_r``, ``z = j h_z``.  Periodic in z only; ``wall`` is the
+boundary condition at ``r = R`` (``free_slip`` or ``no_slip``).  Volumes carry the measure
+``2 pi r dr dz`` (:mod:`ibfsi.fluid.cylindrical`).
 """
 
 from __future__ import annotations
@@ -21,6 +29,8 @@ import numpy as np
 class Grid:
     cells: tuple[int, ...]
     length: tuple[float, ...]
+    geometry: str = "cartesian"
+    wall: str = "free_slip"
 
     def __post_init__(self):
         object.__setattr__(self, "cells", tuple(int(n) for n in self.cells))
@@ -29,6 +39,16 @@ class Grid:
             raise ValueError("grid: cells and length must both have 2 or 3 entries")
         if min(self.cells) < 4 or min(self.length) <= 0:
             raise ValueError("grid: need at least 4 cells and positive lengths per axis")
+        if self.geometry not in GEOMETRIES:
+            raise ValueError(f"grid.geometry: {self.geometry!r} is not one of {', '.join(GEOMETRIES)}")
+        if self.wall not in WALLS:
+            raise ValueError(f"grid.wall: {self.wall!r} is not one of {', '.join(WALLS)}")
+        if self.axisymmetric and len(self.cells) != 2:
+            raise ValueError("grid.cells: the axisymmetric geometry takes two entries, [n_r, n_z]")
+
+    @property
+    def axisymmetric(self) -> bool:
+        return self.geometry == "axisymmetric"
 
     @property
     def dim(self) -> int:
@@ -70,6 +90,9 @@ class Grid:
             ks.append((2 * np.pi * m / L).reshape(shape))
         return ks
 
+
+GEOMETRIES = ("cartesian", "axisymmetric")
+WALLS = ("free_slip", "no_slip")   # the wall r = R of the axisymmetric geometry
 
 POINT_DENSITY = 2.0   # default IB transfer points per grid cell (IBAMR's IB_POINT_DENSITY)
 
