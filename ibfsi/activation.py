@@ -93,6 +93,7 @@ class ActivationPattern:
     keys: dict[str, Key] = field(default_factory=dict)
     needs_azimuth: bool = False
     finite_onsets: bool = True       # False: some elements never fire (their onset is +inf)
+    axisymmetric: bool = False       # the onsets do not depend on the azimuth (axisymmetric geometry)
 
 
 ACTIVATION_PATTERNS: Registry[ActivationPattern] = Registry("activation", "activation.pattern")
@@ -100,7 +101,7 @@ ACTIVATION_PATTERNS: Registry[ActivationPattern] = Registry("activation", "activ
 PACEMAKER = Key("float", 0.0, "azimuth of the pacemaker / sector centre", unit="rad", min=-2 * pi, max=2 * pi)
 ACTIVATION_PATTERNS.register(ActivationPattern(
     "uniform", "every muscle element at once", onset=lambda theta, a: np.zeros_like(theta),
-    far_side_time=lambda a: 0.0))
+    far_side_time=lambda a: 0.0, axisymmetric=True))
 ACTIVATION_PATTERNS.register(ActivationPattern(
     "bidirectional", "two waves from the pacemaker meet on the far side after passage_time",
     onset=lambda theta, a: a.passage_time * np.abs(wrap_angle(theta - a.pacemaker_angle)) / pi,

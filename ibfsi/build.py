@@ -32,7 +32,12 @@ from .solid.mesh import SolidMesh
 
 
 def grid_of(case) -> Grid:
-    return Grid(list(case.grid.cells), list(case.grid.length))
+    g = case.grid
+    return Grid(list(g.cells), list(g.length), geometry=g.geometry, wall=g.wall or "free_slip")
+
+
+def axisymmetric(case) -> bool:
+    return case.grid.geometry == "axisymmetric"
 
 
 def body_center(case) -> np.ndarray:
@@ -41,6 +46,8 @@ def body_center(case) -> np.ndarray:
     if b.center is not None:
         return np.asarray(b.center, float)
     c = np.asarray(case.grid.length, float) / 2
+    if axisymmetric(case):
+        c[0] = 0.0   # a body of revolution: on the axis
     entry = BODY_SHAPES[b.shape]
     if entry.height is not None:
         c[-1] -= entry.height(b) / 2
@@ -55,8 +62,12 @@ def build_mesh(case, grid) -> SolidMesh:
     # default node spacing: one grid cell over body.point_density (half a cell by default), so
     # that the nodes are the transfer points; coarser meshes switch to quadrature points (body.transfer)
     h = b.mesh_spacing or default_mesh_spacing(min(grid.h), b.point_density)
+    entry = BODY_SHAPES[b.shape]
     try:
-        mesh = BODY_SHAPES[b.shape].build(b, body_center(case), h)
+        if grid.axisymmetric:
+            mesh = entry.meridian(b, body_center(case), h)
+        else:
+            mesh = entry.build(b, body_center(case), h)
     except ValueError as e:
         if b.shape != "mesh":
             raise
@@ -171,10 +182,18 @@ def build_structure_coupling(case, fluid, grid):
     return PenaltyCoupling(fluid, st, grid, dt, integrator=ga, **common)
 
 
-def fluid_class():
+def fluid_class(axisymmetric_grid: bool = False):
     """The Navier-Stokes class of the array backend in use: NumPy arrays (``NavierStokes``) or
     device-resident torch tensors (``backend.arrays = "torch"``: ``torch_path.TorchNavierStokes``);
-    both run the one step of ``navier_stokes.NavierStokes.step``."""
+    both run the one step of ``navier_stokes.NavierStokes.step``; on an axisymmetric grid
+    ``fluid.axisymmetric.AxisymmetricNavierStokes``, the same step with the cylindrical operators."""
+    if axisymmetric_grid:
+        if backend.current().arrays == "torch":
+            raise ValueError("backend.arrays: 'torch' is not available with grid.geometry = "
+                             "'axisymmetric' (use numpy)")
+        from .fluid.axisymmetric import AxisymmetricNavierStokes
+
+        return AxisymmetricNavierStokes
     if backend.current().arrays == "torch":
         from .fluid.torch_path import TorchNavierStokes
 
@@ -195,13 +214,17 @@ def build_model(case):
         structure = lambda fluid: build_structure_coupling(case, fluid, grid)  # noqa: E731
     return FSIModel(grid, density=case.fluid.density, viscosity=case.fluid.viscosity, dtype=dtype,
                     body=body, initial_velocity=initial_velocity(case, grid),
-                    cfl_limit=case.time.cfl_limit, structure=structure, fluid_class=fluid_class())
+                    cfl_limit=case.time.cfl_limit, structure=structure,
+                    fluid_class=fluid_class(grid.axisymmetric))
 
 
 def make_probes(case, model, dt: float) -> list[Probe]:
     """Every registered probe whose scope covers this case and whose builder accepts it, in
     registration order (so diagnostics.csv columns keep their order)."""
-    listed = BODY_SHAPES[case.body.shape].probes if case.has_body else ()
+    listed = ()
+    if case.has_body:
+        entry = BODY_SHAPES[case.body.shape]
+        listed = entry.meridian_probes if axisymmetric(case) else entry.probes
     probes: list[Probe] = []
     for entry in PROBES:
         wanted = (entry.scope == ALWAYS or (entry.scope == WITH_BODY and case.has_body)

@@ -4,7 +4,7 @@ choice up; a user's own entries register the same way, from their own module."""
 
 from . import diagnostics  # noqa: F401  (registers the fluid probes)
 from .activation import ACTIVATION_PATTERNS
-from .bodies import bell_probes, probes  # noqa: F401  (register the body probes)
+from .bodies import axisymmetric_probes, bell_probes, probes  # noqa: F401  (register the body probes)
 from .bodies.catalog import BODY_SHAPES
 from .fluid.initial_fields import INITIAL_FIELDS
 from .probe import PROBES

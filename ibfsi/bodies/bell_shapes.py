@@ -47,6 +47,15 @@ def _wall(b) -> dict:
                 margin_thickness=b.margin_thickness, rim=b.rim or "flat")
 
 
+def bell_meridian(b, c, h):
+    """The meridional half (R >= 0) of the bell's axial section: the same profile, taper and
+    muscle band as the 3D bell (``section.bell_section`` cuts it from ``bell.py``), the apex on the
+    axis; ``c`` = (0, z_c) places the margin plane as the 3D bell's centre does."""
+    from ..solid.axisymmetric import meridional_half
+
+    return meridional_half(section.bell_section(center=(0.0, float(c[1])), **_bell_kw(b, h)))
+
+
 def _bell_kw(b, h):
     kw = dict(_wall(b), h=h)
     if b.muscle_fraction is not None:
@@ -71,4 +80,5 @@ BODY_SHAPES.register(BodyShape(
     keys=BELL_KEYS, required=("radius",), height=bell_height, extent=lambda b: b.radius,
     build=lambda b, c, h: bell.bell_3d(center=tuple(c), **_bell_kw(b, h)),
     fibres=True, probes=("bell", "wave_speed"), check=_bell_check,
+    meridian=lambda b, c, h: bell_meridian(b, c, h), meridian_probes=("bell_axisymmetric",),
     volume=lambda b: bell.shell_volume_analytic(**_wall(b))))

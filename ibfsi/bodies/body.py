@@ -28,8 +28,20 @@ class ImmersedBody:
         if activation is not None and data is None:
             raise ValueError(f"body {name!r}: an activation needs a mesh with fibres (mesh.body_data)")
         self.dtype = backend.real_dtype()
-        self.forces = ElasticForces(mesh, material, None if data is None else data.fibres,
-                                    viscosity=viscosity)
+        self.axisymmetric = bool(getattr(grid, "axisymmetric", False))
+        if self.axisymmetric:
+            # the meridional half of a body of revolution: forces per radian with the hoop
+            # stretch, hoop fibres (solid.axisymmetric); coupled at the nodes through the
+            # theta-integrated kernel (coupling.axisymmetric)
+            from ..solid.axisymmetric import AxisymmetricForces
+
+            if viscosity:
+                raise ValueError("material.viscosity: the axisymmetric solid has no Kelvin-Voigt stress")
+            self.forces = AxisymmetricForces(mesh, material, fibres=None)
+            self.axis_nodes = self.forces.axis_nodes
+        else:
+            self.forces = ElasticForces(mesh, material, None if data is None else data.fibres,
+                                        viscosity=viscosity)
         self.activation = activation       # ibfsi.activation.Activation or None
         # t -> (n_el,) tension in Pa, with the onsets of this body's elements precomputed
         self.tension_of_t = activation.bind(data) if activation is not None else None
@@ -41,7 +53,14 @@ class ImmersedBody:
         self.min_J = 1.0
         from ..coupling.points import TransferPoints
 
-        self.transfer = TransferPoints(grid, mesh.points, mesh.cells, point_density=point_density,
+        target = grid
+        if self.axisymmetric:
+            from ..coupling.axisymmetric import AxisymmetricTransfer
+
+            target = AxisymmetricTransfer(grid, kernel)
+            target.check_points(self.x, f"body {name!r}")
+            transfer = "nodal"
+        self.transfer = TransferPoints(target, mesh.points, mesh.cells, point_density=point_density,
                                        mode=transfer, volumes=mesh.volumes, kernel=kernel)
 
     @property
@@ -60,7 +79,10 @@ class ImmersedBody:
     def elastic_forces(self, x: np.ndarray, t: float, velocity=None) -> np.ndarray:
         """Nodal forces F(x, t) = -dE/dx (passive law + active fibres), plus the Kelvin-Voigt
         viscous forces at the nodal ``velocity`` where ``material.viscosity > 0``; in self.force."""
-        self.min_J = self.forces.nodal_forces(x, self.tension_at(t), self.force, velocity)
+        if self.axisymmetric:
+            self.min_J = self.forces.nodal_forces(x, self.tension_at(t), self.force)
+        else:
+            self.min_J = self.forces.nodal_forces(x, self.tension_at(t), self.force, velocity)
         return self.force
 
     def spread(self, F, x, f):
@@ -68,8 +90,11 @@ class ImmersedBody:
         self.transfer.nodes_to_grid(F, x, f, accumulate=True)
 
     def interpolate(self, u, x, out):
-        """out = J(x) u: Eulerian velocity -> nodal velocities."""
+        """out = J(x) u: Eulerian velocity -> nodal velocities.  Axisymmetric: the nodes on
+        the axis get u_r = 0 exactly (the interpolant's odd part cancels there to round-off)."""
         self.transfer.grid_to_nodes(u, x, out)
+        if self.axisymmetric:
+            out[self.axis_nodes, 0] = 0.0
 
     def health(self) -> str | None:
         if not np.isfinite(self.x).all():
@@ -81,6 +106,15 @@ class ImmersedBody:
 
     # -------------------------------------------------------------- output
     def volume(self) -> float:
+        """The solid's volume: sum of the P1 element volumes; axisymmetric, of revolution,
+        ``2 pi sum_e A_e(x) r_c(x)`` (Pappus)."""
+        if self.axisymmetric:
+            x = self.x.astype(np.float64)
+            c = self.mesh.cells
+            a, b, d = x[c[:, 0]], x[c[:, 1]], x[c[:, 2]]
+            area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (d[:, 1] - a[:, 1])
+                                - (b[:, 1] - a[:, 1]) * (d[:, 0] - a[:, 0]))
+            return float(2 * np.pi * np.sum(area * (a[:, 0] + b[:, 0] + d[:, 0]) / 3))
         return float(self.mesh.current_volume(self.x))
 
     def to_meshio(self):

@@ -45,6 +45,10 @@ class BodyShape:
     azimuthal: bool = True             # has an azimuth about a vertical axis (the sector pattern)
     probes: tuple[str, ...] = ()       # names in ibfsi.probe.PROBES that this shape brings
     check: Callable[[Any, Callable], None] | None = None   # extra checks: check(b, err(key, msg))
+    # a body of revolution: ``meridian(b, center, h)`` builds its meridional half (R >= 0, Z) for
+    # grid.geometry = "axisymmetric" (center = (0, z_c)); with the probes it brings there
+    meridian: Callable[[Any, Any, float], "SolidMesh"] | None = None
+    meridian_probes: tuple[str, ...] = ()
 
 
 BODY_SHAPES: Registry[BodyShape] = Registry("body", "body.shape")

@@ -155,7 +155,11 @@ class TransferPoints:
                  mode: str = "auto", volumes=None, kernel: str = "ib4"):
         if isinstance(transfer, Grid):
             transfer = Transfer(transfer, kernel)
-        if not isinstance(transfer, Transfer):
+        from .axisymmetric import AxisymmetricTransfer
+
+        if isinstance(transfer, AxisymmetricTransfer) and mode == "quadrature":
+            raise ValueError("TransferPoints.mode: the axisymmetric transfer couples at the nodes")
+        if not isinstance(transfer, (Transfer, AxisymmetricTransfer)):
             raise TypeError("TransferPoints: transfer must be a Transfer or a Grid")
         if mode not in MODES:
             raise ValueError(f"TransferPoints.mode: {mode!r} is not one of {', '.join(MODES)}")

@@ -170,11 +170,88 @@ def _cross_checks(data: dict, err) -> None:
         err("grid", "length", f"has {len(g['length'])} entries but grid.cells has {d}")
         return
     _check_structure(data, d, err)
+    if g["geometry"] == "axisymmetric":
+        _check_axisymmetric(data, err)
+        return
+    if g["wall"] is not None:
+        err("grid", "wall", "applies to geometry = 'axisymmetric' only (a Cartesian box is periodic)")
     bad_length = _check_lengths(data, d, err)
     _check_time_and_fluid(data, err)
     missing = _check_body(data, d, err)
     if missing is not None and not missing and not bad_length:
         _check_fits_box(data, d, err)
+
+
+def _check_axisymmetric(data: dict, err) -> None:
+    """grid.geometry = "axisymmetric": two axes (r, z); a body of revolution about the axis, on it
+    and clear of the wall; an activation that does not depend on the azimuth."""
+    from ..catalog import ACTIVATION_PATTERNS, BODY_SHAPES
+
+    g, b, a = data["grid"], data["body"], data["activation"]
+    if len(g["cells"]) != 2:
+        err("grid", "cells", f"the axisymmetric geometry takes two entries [n_r, n_z], got {len(g['cells'])}")
+        return
+    if data["structure"]["kind"] != "none":
+        err("structure", "kind", "structures are not available in the axisymmetric geometry")
+    if data["fluid"]["initial"] not in ("rest", "file"):
+        err("fluid", "initial", f"{data['fluid']['initial']!r} is a Cartesian field; the axisymmetric "
+            f"geometry starts from rest or from a file")
+    bg = data["fluid"].get("background_velocity")
+    if bg is not None and (len(bg) != 2 or bg[0] != 0.0):
+        err("fluid", "background_velocity", "axisymmetric: [0, w], an axial flow (a radial one is "
+            "not axisymmetric)")
+    shape = b["shape"]
+    if shape == "none":
+        if a["pattern"] != "none":
+            err("activation", "pattern", f"{a['pattern']!r} needs a body; [body] shape is 'none'")
+        return
+    entry = BODY_SHAPES[shape]
+    if entry.meridian is None:
+        ok = [e.name for e in BODY_SHAPES if e.meridian is not None]
+        err("body", "shape", f"{shape!r} is not a body of revolution the axisymmetric geometry can "
+            f"build; axisymmetric shapes: {', '.join(ok)}")
+        return
+    for key in [k for k in entry.required if b[k] is None]:
+        err("body", key, f"is required for shape = {shape!r}")
+    for key in BODY_SHAPES.owned_keys():
+        if b[key] is not None and key not in entry.keys:
+            err("body", key, f"applies to shape {' / '.join(BODY_SHAPES.owners(key))} only, not {shape!r}")
+    if entry.check is not None:
+        entry.check(_section_view("body", b), lambda key, msg: err("body", key, msg))
+    _check_material(data["material"], err)
+    if data["material"]["viscosity"]:
+        err("material", "viscosity", "the Kelvin-Voigt solid is not available in the axisymmetric "
+            "geometry (0 only)")
+    for key in ("initial_stretch",):
+        if b[key] is not None:
+            err("body", key, "is not available in the axisymmetric geometry")
+    if b["transfer"] not in ("auto", "nodal"):
+        err("body", "transfer", f"{b['transfer']!r}: the axisymmetric geometry couples at the nodes "
+            f"(auto or nodal)")
+    if b["center"] is not None:
+        if len(b["center"]) != 2:
+            err("body", "center", f"has {len(b['center'])} entries; axisymmetric: [0, z]")
+        elif b["center"][0] != 0.0:
+            err("body", "center", f"r = {b['center'][0]:g} m: a body of revolution lies on the axis, "
+                f"so its centre is [0, z] (off the axis the section would cross it)")
+        elif not 0.0 <= b["center"][1] <= g["length"][1]:
+            err("body", "center", f"z = {b['center'][1]:g} m is outside [0, {g['length'][1]:g}] m")
+    if entry.extent is not None and entry.extent(_section_view("body", b)) is not None:
+        from ..coupling.delta import get_kernel
+
+        R = g["length"][0]
+        reach = 0.5 * get_kernel(b["kernel"]).support * max(L / n for L, n in zip(g["length"], g["cells"]))
+        ext = 1.1 * entry.extent(_section_view("body", b))
+        if ext + reach > R:
+            err("grid", "length", f"the wall r = {R:g} m lies inside the body or its kernel's reach "
+                f"(body to r = {ext:.4g} m, kernel half-width {reach:.3g} m): make grid.length[0] larger")
+    if a["pattern"] != "none":   # (every body of revolution registered has fibres: the bell)
+        if (a["tension"] is None) == (a["tension_ratio"] is None):
+            err("activation", "tension", "give exactly one of tension (Pa) and tension_ratio (T/mu)")
+        if not ACTIVATION_PATTERNS[a["pattern"]].axisymmetric:
+            ok = [p.name for p in ACTIVATION_PATTERNS if p.axisymmetric]
+            err("activation", "pattern", f"{a['pattern']!r} depends on the azimuth, so it is not "
+                f"axisymmetric; the axisymmetric geometry takes {', '.join(ok)}")
 
 
 def _check_lengths(data: dict, d: int, err) -> bool:

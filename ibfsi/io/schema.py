@@ -18,6 +18,7 @@ from collections.abc import Mapping
 
 from .. import backend
 from ..coupling.names import DELTA_KERNELS, TRANSFER_MODES
+from ..grid import GEOMETRIES, WALLS
 from ..keys import REQUIRED, Key  # noqa: F401  (re-exported: the schema's vocabulary)
 from ..structure.keys import KEYS as STRUCTURE_KEYS
 
@@ -43,7 +44,14 @@ BASE: dict[str, dict[str, Key]] = {
     },
     "grid": {
         "cells": Key("ints", REQUIRED, "cells per axis (2 or 3 entries)", length=(2, 3), min=4),
-        "length": Key("floats", REQUIRED, "box edge lengths", unit="m", length=(2, 3), gt=0),
+        "length": Key("floats", REQUIRED, "box edge lengths (axisymmetric: [R, L_z], the wall radius "
+                      "and the periodic length)", unit="m", length=(2, 3), gt=0),
+        "geometry": Key("str", "cartesian", "cartesian (periodic box, 2D or 3D) or axisymmetric "
+                        "(swirl-free flow in the meridional plane r-z: cells = [n_r, n_z], periodic in "
+                        "z, a wall at r = R; a body of revolution about the axis r = 0)",
+                        choices=GEOMETRIES),
+        "wall": Key("str", None, "axisymmetric: the condition at the wall r = R, free_slip (default) "
+                    "or no_slip", choices=WALLS),
     },
     "fluid": {
         "density": Key("float", REQUIRED, "fluid density rho", unit="kg/m^3", gt=0),

@@ -60,7 +60,15 @@ BELL2 = {  # a 2D bell section
     "material": {"shear_modulus": 1.0},
     "activation": {"pattern": "bidirectional", "tension_ratio": 0.5},
 }
-BASES = {"tg2": TG2, "ring2": RING2, "ball3": BALL3, "bell2": BELL2}
+BELLAX = {  # the bell in the axisymmetric geometry (r, z)
+    "grid": {"geometry": "axisymmetric", "cells": [16, 32], "length": [0.04, 0.08]},
+    "fluid": {"density": 1000.0, "viscosity": 0.001},
+    "time": {"t_end": 0.01, "dt": 1e-3},
+    "body": {"shape": "bell", "radius": 0.02},
+    "material": {"shear_modulus": 100.0},
+    "activation": {"pattern": "uniform", "tension_ratio": 2.5},
+}
+BASES = {"tg2": TG2, "ring2": RING2, "ball3": BALL3, "bell2": BELL2, "bellax": BELLAX}
 
 
 def load(doc) -> Case:
@@ -243,6 +251,49 @@ BAD = [
      "apex_thickness", ["must be smaller than the bell height (0.1 m)"], 1),
     ("bell-implausible-height", "bell2", {"body.height": 0.5}, "body", "height",
      ["implausibly large for a bell of radius 0.2 m"], 1),
+    # the axisymmetric geometry (io.case._check_axisymmetric)
+    ("wall-on-cartesian", "tg2", {"grid.wall": "no_slip"}, "grid", "wall",
+     ["applies to geometry = 'axisymmetric' only"], 1),
+    ("bad-geometry", "tg2", {"grid.geometry": "spherical"}, "grid", "geometry",
+     ["'spherical' is not allowed; allowed values: cartesian, axisymmetric"], 1),
+    ("bad-wall", "bellax", {"grid.wall": "sticky"}, "grid", "wall", ["'sticky' is not allowed; allowed values: free_slip, no_slip"], 1),
+    ("axisymmetric-three-axes", "bellax", {"grid.cells": [16, 16, 32], "grid.length": [0.04, 0.04, 0.08]},
+     "grid", "cells", ["axisymmetric geometry takes two entries [n_r, n_z]"], 1),
+    ("axisymmetric-structure", "bellax", {"body": DELETE, "activation": DELETE, "structure.kind": "held",
+                                          "structure.radius": 0.005, "structure.center": [0.0, 0.04]},
+     "structure", "kind", ["not available in the axisymmetric geometry"], 1),
+    ("axisymmetric-cartesian-initial", "bellax", {"fluid.initial": "taylor_green"}, "fluid", "initial",
+     ["is a Cartesian field"], 1),
+    ("axisymmetric-radial-background", "bellax", {"fluid.background_velocity": [0.1, 0.0]}, "fluid",
+     "background_velocity", ["axisymmetric: [0, w]"], 1),
+    ("axisymmetric-pattern-no-body", "bellax", {"body": DELETE}, "activation", "pattern",
+     ["needs a body"], 1),
+    ("axisymmetric-planar-shape", "bellax", {"body.shape": "bell_section"}, "body", "shape",
+     ["is not a body of revolution", "axisymmetric shapes: bell"], 1),
+    ("axisymmetric-missing-radius", "bellax", {"body.radius": DELETE}, "body", "radius",
+     ["is required for shape = 'bell'"], 1),
+    ("axisymmetric-key-of-another-shape", "bellax", {"body.thickness": 0.01}, "body", "thickness",
+     ["applies to shape ring only"], 1),
+    ("axisymmetric-bell-check", "bellax", {"body.height": 0.1}, "body", "height",
+     ["implausibly large"], 1),
+    ("axisymmetric-kelvin-voigt", "bellax", {"material.viscosity": 1.0}, "material", "viscosity",
+     ["not available in the axisymmetric geometry"], 1),
+    ("axisymmetric-stretch", "bellax", {"body.initial_stretch": [1.0, 1.2]}, "body", "initial_stretch",
+     ["not available in the axisymmetric geometry"], 1),
+    ("axisymmetric-quadrature", "bellax", {"body.transfer": "quadrature"}, "body", "transfer",
+     ["couples at the nodes"], 1),
+    ("axisymmetric-center-entries", "bellax", {"body.center": [0.0, 0.0, 0.04]}, "body", "center",
+     ["has 3 entries; axisymmetric: [0, z]"], 1),
+    ("axisymmetric-off-axis", "bellax", {"body.center": [0.01, 0.04]}, "body", "center",
+     ["a body of revolution lies on the axis"], 1),
+    ("axisymmetric-center-outside", "bellax", {"body.center": [0.0, 0.1]}, "body", "center",
+     ["is outside [0, 0.08] m"], 1),
+    ("axisymmetric-wall-in-body", "bellax", {"grid.length": [0.021, 0.08]}, "grid", "length",
+     ["lies inside the body or its kernel's reach"], 1),
+    ("axisymmetric-tension-twice", "bellax", {"activation.tension": 100.0}, "activation", "tension",
+     ["give exactly one of tension"], 1),
+    ("axisymmetric-wave-pattern", "bellax", {"activation.pattern": "bidirectional"}, "activation",
+     "pattern", ["depends on the azimuth, so it is not axisymmetric", "takes uniform"], 1),
     # the stability estimate (ibfsi.stability.check_time_step)
     ("dt-above-advective-estimate", "tg2", {"time.dt": 0.5}, "time", "dt",
      ["0.5 s exceeds the stability estimate", "advection", "time.allow_unstable_dt = true"], 1),
@@ -287,6 +338,7 @@ def _problem_sites():
     functions = [values_module._check_value, values_module._check_number, values_module._check_bounds,
                  case_module.validate, case_module._cross_checks, case_module._check_lengths,
                  case_module._check_time_and_fluid, case_module._check_body, case_module._check_fits_box,
+                 case_module._check_axisymmetric,
                  stability.check_time_step]
     for entry in BODY_SHAPES:
         if entry.check is not None and entry.check not in functions:
