@@ -5,7 +5,10 @@
 * ``enclosed_area_change``: max |A(t)/A(0) - 1|, A the area (3D: volume) enclosed by
   the body's outer boundary polygon (surface): solid plus any fluid it encloses.
   For an annulus ``inner_area_change`` is the same for the hole (the enclosed
-  fluid): if fluid leaked through the wall this would drift.
+  fluid): if fluid leaked through the wall this would drift.  Axisymmetric geometry: the
+  volumes are those of revolution, V = 2 pi sum_e A_e r_c for the solid and, for the outer
+  boundary polygon of the meridian, ``|sum pi (r_a^2 + r_a r_b + r_b^2) (z_b - z_a) / 3|``
+  (the exact ``|oint pi r^2 dz|`` of a polygon; its segment on the axis adds nothing).
 * ``pressure_jump``: mean pressure of the cells well inside the hole
   (r < R_i - 3h) minus that of the cells well outside (r > R_o + 4h), averaged
   over the last quarter of the output times; ``pressure_jump_theory`` =
@@ -32,11 +35,19 @@ class SolidProbe(Probe):
         self.V0 = b.volume()
         self.mesh = b.mesh
         self.dim = b.mesh.dim
+        self.axisymmetric = bool(getattr(b, "axisymmetric", False))
         self.loops = self.mesh.boundary_loops() if self.dim == 2 else None
         self.A0 = self._enclosed(b.x)
 
     def _enclosed(self, x):
         x = x.astype(np.float64)
+        if self.axisymmetric:
+            out = []
+            for lp in self.loops:
+                a, b = x[lp], x[np.roll(lp, -1)]
+                out.append(abs(float(np.sum(np.pi * (a[:, 0]**2 + a[:, 0] * b[:, 0] + b[:, 0]**2)
+                                            * (b[:, 1] - a[:, 1]) / 3))))
+            return out
         if self.dim == 2:
             return [abs(self.mesh.enclosed_area_of_loop(x, lp)) for lp in self.loops]
         return [self.mesh.enclosed_volume(x)]

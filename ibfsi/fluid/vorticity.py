@@ -22,6 +22,28 @@ def ddx(f, axis, h):
     return (np.roll(f, -1, axis=axis) - np.roll(f, 1, axis=axis)) / (2 * h)
 
 
+def _meridional_plane_vorticity(u: np.ndarray, grid, origin):
+    """The axisymmetric grid's plane through the axis, both halves: ``omega_theta = du_r/dz -
+    du_z/dr`` on the edges (r_i, z_j), averaged to the cell centres, drawn at ``s = +r`` as the
+    plane's ``omega_n = -omega_theta`` and mirrored at ``s = -r`` as ``+omega_theta`` (the same
+    ring seen on both sides of the axis); ``S`` from the axis, ``V`` from ``origin``'s height."""
+    from ..bodies.axisymmetric_probes import azimuthal_vorticity
+
+    nr, nz = grid.cells
+    hr, hz = grid.h
+    edges = np.zeros((nr + 1, nz))
+    edges[:nr] = azimuthal_vorticity(u, grid)          # the wall row r = R: 0 (free slip)
+    quad = edges + np.roll(edges, -1, axis=1)
+    om_c = 0.25 * (quad[:-1] + quad[1:])
+    rc = (np.arange(nr) + 0.5) * hr
+    s = np.concatenate([-rc[::-1], rc])
+    om = np.concatenate([om_c[::-1], -om_c], axis=0)
+    zc = (np.arange(nz) + 0.5) * hz
+    v = (zc - origin[-1] + 0.5 * grid.length[1]) % grid.length[1] - 0.5 * grid.length[1]
+    S, V = np.meshgrid(s, v, indexing="ij")
+    return om, S, V, float(hr * hz)
+
+
 def plane_vorticity(u: np.ndarray, grid, origin, e_p: np.ndarray):
     """``omega_n = d u_v/ds - d u_s/dv`` on the turn plane through ``origin``.
 
@@ -32,6 +54,8 @@ def plane_vorticity(u: np.ndarray, grid, origin, e_p: np.ndarray):
     """
     d = grid.dim
     h = np.asarray(grid.h)
+    if getattr(grid, "axisymmetric", False):
+        return _meridional_plane_vorticity(np.asarray(u, dtype=np.float64), grid, origin)
     U = cell_velocity(np.asarray(u, dtype=np.float64))
     if d == 2:
         om = e_p[0] * (ddx(U[1], 0, h[0]) - ddx(U[0], 1, h[1]))
