@@ -70,7 +70,7 @@ def solid_bytes(case, r: int) -> float:
     """Bytes of the body's arrays (0 without a body)."""
     if not case.has_body:
         return 0.0
-    d = case.dim
+    d = case.dim   # axisymmetric: 2, the meridian
     from .grid import default_mesh_spacing
 
     h = case.body.mesh_spacing or default_mesh_spacing(
@@ -97,6 +97,8 @@ def _solid_volume(case) -> float:
 
     b = case.body
     entry = BODY_SHAPES[b.shape]
+    if case.grid.geometry == "axisymmetric":   # the meridian's area
+        return entry.meridian_area(b) if entry.meridian_area is not None else 0.25 * math.prod(case.grid.length)
     if entry.volume is not None:
         return entry.volume(b) * math.prod(b.initial_stretch or [1.0])
     r = entry.extent(b) if entry.extent is not None else None
@@ -141,7 +143,14 @@ def estimate(case) -> dict:
     n_pad = math.prod(c + 4 for c in cells)
     d = len(cells)
     parts = {k: v * n * r for k, v in field_counts(d, case.has_body).items()}
-    parts["stencil ghost copies"] = padded_fields(d) * n_pad * r   # Taichi fields of the default precision
+    if case.grid.geometry == "axisymmetric":
+        from .fluid.cylindrical import KL, KU
+
+        nr, nz = cells
+        parts["banded Stokes factors"] = 3 * (nz // 2 + 1) * ((2 * KL + KU + 1) * 3 * nr * 8 + 3 * nr * 4)
+        parts["transfer doubled grid"] = 2 * d * 2 * n * r
+    else:
+        parts["stencil ghost copies"] = padded_fields(d) * n_pad * r   # Taichi fields of the default precision
     parts["solid"] = solid_bytes(case, r)
     parts["structure"] = structure_bytes(case)
     parts["process baseline"] = PROCESS_BASELINE + (RERUN_SDK if case.output.rerun else 0.0)

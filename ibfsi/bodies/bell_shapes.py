@@ -81,4 +81,5 @@ BODY_SHAPES.register(BodyShape(
     build=lambda b, c, h: bell.bell_3d(center=tuple(c), **_bell_kw(b, h)),
     fibres=True, probes=("bell", "wave_speed"), check=_bell_check,
     meridian=lambda b, c, h: bell_meridian(b, c, h), meridian_probes=("bell_axisymmetric",),
+    meridian_area=lambda b: bell.meridional_area_analytic(**_wall(b)),
     volume=lambda b: bell.shell_volume_analytic(**_wall(b))))

@@ -49,6 +49,7 @@ class BodyShape:
     # grid.geometry = "axisymmetric" (center = (0, z_c)); with the probes it brings there
     meridian: Callable[[Any, Any, float], "SolidMesh"] | None = None
     meridian_probes: tuple[str, ...] = ()
+    meridian_area: Callable[[Any], float] | None = None    # the meridian's area, m^2 (memory estimate)
 
 
 BODY_SHAPES: Registry[BodyShape] = Registry("body", "body.shape")

@@ -48,3 +48,29 @@ def test_the_default_limit_is_the_machines_available_memory():
     huge = load_case(CASES / "taylor_green_3d.toml", {"grid.cells": [2048, 2048, 2048]})
     with pytest.raises(CaseError, match="MemAvailable"):
         memory.check(huge)
+
+
+def test_axisymmetric_estimate_counts_the_banded_factors(tmp_path):
+    """The axisymmetric estimate's banded-factor part is the bytes the solver's three factor
+    sets (start-up, step, projection) really hold, within 2 %; there are no ghost copies."""
+    import numpy as np
+
+    from ibfsi.fluid.axisymmetric import AxisymmetricNavierStokes
+    from ibfsi.build import grid_of
+    from ibfsi.io.case import load_case
+    from ibfsi.memory import estimate
+
+    case = load_case(CASES / "bell_swim_axisymmetric.toml",
+                     {"grid.cells": [32, 64]})
+    est = estimate(case)
+    assert "stencil ghost copies" not in est
+    ns = AxisymmetricNavierStokes(grid_of(case), 1000.0, 1e-3)
+    st = ns.new_state()
+    ns.set_velocity(st, np.zeros(ns.grid.vector_shape))        # the projection's factors
+    ns.step(st, 1e-3)                                           # the start-up's
+    ns.step(st, 1e-3)                                           # the step's
+    held = sum(lu.nbytes + piv.nbytes for lus, pivs in ns.fourier._factors.values()
+               for lu, piv in zip(lus, pivs))
+    assert len(ns.fourier._factors) == 3
+    assert est["banded Stokes factors"] == pytest.approx(held, rel=0.02)
+    assert 0 < est["solid"] < est["total"]

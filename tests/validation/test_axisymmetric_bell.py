@@ -1,0 +1,71 @@
+"""The bell in the axisymmetric geometry, end to end (``cases/bell_swim_axisymmetric.toml``).
+
+* **Axial momentum.** The solid's internal forces sum to zero along z (the energy does not
+  change under z -> z + c), the transfer spreads ``2 pi sum F_z`` exactly, and a free-slip wall
+  exerts no axial shear: so the fluid's axial momentum ``sum rho u_z 2 pi r h_r h_z`` stays at
+  round-off of its scale (``rho |u| V``) through the stroke, while the bell moves.
+* **The muscle.** The hoop tension pulls the margin toward the axis (contraction > 0), and the
+  bell's volume of revolution is kept (the fluid is incompressible and the solid nearly so).
+* **Checkpoint and resume.** SIGKILL after the first checkpoint, ``--resume``: diagnostics
+  bit for bit those of the uninterrupted run (one thread).
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from tests.helpers import CASES, run_case
+
+SMALL = {"grid.cells": [24, 48], "time.dt": 1e-3, "output.rerun": False, "output.mesh_every": 0.0}
+
+
+def test_axial_momentum_is_conserved_through_the_stroke(tmp_path):
+    s, sim = run_case("bell_swim_axisymmetric", tmp_path, **SMALL, **{"time.t_end": 0.2,
+                                                                       "output.diagnostics_every": 0.05})
+    assert s["status"] == "completed"
+    m = sim.model
+    f = m.fluid.fourier
+    u = m.state.u
+    P = 1000.0 * float(np.sum(u[1] * f.measure(1)))
+    scale = 1000.0 * float(np.abs(u).max()) * float(np.sum(f.measure(1)))
+    print(f"axial momentum after 0.2 s: {P:.3e} kg m/s against rho max|u| V = {scale:.3e}; "
+          f"contraction {s['contraction_pct']:.2f} % of r, swim {s['swim_distance_axial']:.3e} m")
+    assert abs(P) < 1e-12 * scale
+    assert s["contraction_pct"] > 1.0
+    assert s["volume_change"] < 0.01
+
+
+def test_sigkill_then_resume_is_bitwise(tmp_path):
+    text = (CASES / "bell_swim_axisymmetric.toml").read_text()
+    (tmp_path / "case.toml").write_text(text)
+    sets = ["--set", "grid.cells=[24,48]", "--set", "time.dt=1e-3", "--set", "time.t_end=0.12",
+            "--set", "output.checkpoint_every=0.03", "--set", "output.rerun=false",
+            "--set", "output.mesh_every=0", "--set", "output.diagnostics_every=0.01"]
+
+    def cli(*args):
+        return [sys.executable, "-m", "ibfsi.cli", "run", *map(str, args), "--quiet", "--threads", "1"]
+
+    r = subprocess.run(cli(tmp_path / "case.toml", "--out", tmp_path / "full", *sets),
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "part"
+    p = subprocess.Popen(cli(tmp_path / "case.toml", "--out", out, *sets), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    while not (out / "checkpoint.npz").exists() and p.poll() is None:
+        time.sleep(0.005)
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    summ = out / "summary.json"
+    assert not summ.exists() or json.loads(summ.read_text())["status"] != "completed"
+    r = subprocess.run(cli("--resume", out), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "full" / "diagnostics.csv").read_text() == (out / "diagnostics.csv").read_text()
+    a = json.loads((tmp_path / "full" / "summary.json").read_text())
+    b = json.loads(summ.read_text())
+    for k in ("swim_distance_axial", "contraction_pct", "min_J", "kinetic_energy_final"):
+        assert a[k] == b[k], k
