@@ -5,11 +5,15 @@ and never initialises Taichi itself.  The kernel library (Taichi, or its maintai
 Quadrants: ``backend.kernels``) is chosen in ``ibfsi.kernel_lib``; ``ti`` below is that
 library.  ``init`` may be called again in the same
 process with other settings (arch, precision, threads); it resets Taichi first,
-so kernels compiled for the previous settings are recompiled on next use.
+so kernels compiled for the previous settings are recompiled on next use.  Taichi's
+start-up line and info messages are shown only with ``kernel_lib.verbose()``
+(``ibfsi run --verbose``); otherwise its log level is WARN.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 from dataclasses import dataclass
 
@@ -94,12 +98,16 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
               "metal": ti.metal, "gpu": ti.gpu}[arch],
         default_fp=ti.f64 if precision == "f64" else ti.f32,
         default_ip=ti.i32,
-        log_level=ti.WARN,
+        log_level=ti.INFO if kernel_lib.verbose() else ti.WARN,
         offline_cache=True,
     )
     if arch == "cpu":
         kwargs["cpu_max_num_threads"] = threads or (os.cpu_count() or 1)
-    ti.init(**kwargs)
+    if kernel_lib.verbose():
+        ti.init(**kwargs)
+    else:   # ti.init prints "[Taichi] Starting on arch=..." to stdout unconditionally
+        with contextlib.redirect_stdout(io.StringIO()):
+            ti.init(**kwargs)
     _current = cfg
     if arch != "cpu" and arrays == "numpy":
         import warnings

@@ -30,9 +30,13 @@ def _die_with_parent() -> None:
 def _cmd_run(args) -> int:
     from .api import resolve
     from .io.case import CaseError, parse_override
-    from .simulation import EXIT_CODES, RunDirError, Simulation, resume_case
+    from .simulation import EXIT_CODES, RunDirError, Simulation, resume_case, summary_notes
 
     _die_with_parent()
+    if args.verbose:   # before anything imports the kernel library (its banner prints at import)
+        from . import kernel_lib
+
+        kernel_lib.set_verbose(True)
     try:
         # --threads is an ordinary override, validated with the case (backend.threads >= 0)
         if args.resume:
@@ -59,9 +63,11 @@ def _cmd_run(args) -> int:
     if not args.quiet:
         keys = [k for k in summary if k not in ("case", "cells")]
         width = max(len(k) for k in keys)
+        notes = summary_notes(sim, summary)   # e.g. why a flare metric is 0 by construction
         for k in keys:
             v = summary[k]
-            print(f"{k:<{width}}  {v:.6g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
+            line = f"{k:<{width}}  {v:.6g}" if isinstance(v, float) else f"{k:<{width}}  {v}"
+            print(f"{line}    ({notes[k]})" if k in notes else line)
         print(f"outputs in {out}")
     if status != "completed":
         print(f"ibfsi run: {status}: {summary.get('reason')}", file=sys.stderr)
@@ -139,7 +145,11 @@ def _cmd_report(args) -> int:
 
     if len(args.dir) == 1 and (Path(args.dir[0]) / "diagnostics.csv").exists() \
             and not (Path(args.dir[0]) / "sweep.json").exists():
-        return _cmd_plot(argparse.Namespace(run=args.dir[0]))  # a single run: its quick-look figures
+        if not args.out:   # a single run: its quick-look figures, in RUN/figures
+            return _cmd_plot(argparse.Namespace(run=args.dir[0]))
+        for p in report.make_run_report(args.dir[0], args.out):   # report.md and figures in --out
+            print(f"wrote {p}")
+        return 0
     return report.main(args)
 
 
@@ -173,6 +183,9 @@ def _case_parsers(sub) -> None:
     r.add_argument("--overwrite", action="store_true", help="replace a finished run in --out")
     r.add_argument("--threads", type=int, help="CPU threads (overrides backend.threads)")
     r.add_argument("--quiet", action="store_true", help="no progress bar, no summary print")
+    r.add_argument("--verbose", action="store_true",
+                   help="also print the kernel library's banner and start-up messages "
+                        "([Taichi] version ..., Starting on arch=...)")
     r.set_defaults(func=_cmd_run)
     m = sub.add_parser("modes", help="natural frequencies and mode shapes of a case's structure")
     m.add_argument("case", help="case file (TOML) with a [structure]")
@@ -226,9 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("schema", help="print every case key with its default and meaning")
     s.set_defaults(func=_cmd_schema)
     _study_parsers(sub)
-    rp = sub.add_parser("report", help="Markdown report with tables and figures of a sweep")
-    rp.add_argument("dir", nargs="+")
-    rp.add_argument("--out", help="report directory (default DIR/report)")
+    rp = sub.add_parser("report", help="Markdown report with tables and figures of a sweep (or of one run)")
+    rp.add_argument("dir", nargs="+", help="sweep directories, or one run directory")
+    rp.add_argument("--out", help="report directory (default DIR/report; for one run without "
+                                  "--out: its quick-look figures in RUN/figures)")
     rp.set_defaults(func=_cmd_report)
     pl = sub.add_parser("plot", help="quick-look figures of one run (RUN/figures/)")
     pl.add_argument("run")

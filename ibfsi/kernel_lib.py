@@ -16,6 +16,12 @@ at the first ``from ..kernel_lib import ti`` of the process.  Which one:
 
 Asking for the other library after the kernels are bound is an error that says so: a Python
 process cannot hold kernels of both.
+
+Quiet unless asked: the library's banner at import (``[Taichi] version ...``) and its
+``Starting on arch=...`` line at ``ti.init`` are printed only when :func:`verbose` is on
+(``ibfsi run --verbose``, :func:`set_verbose`, or ``IBFSI_VERBOSE=1`` in the environment);
+``ENABLE_TAICHI_HEADER_PRINT`` / ``ENABLE_QUADRANTS_HEADER_PRINT`` set by the user still win
+for the banner.
 """
 
 from __future__ import annotations
@@ -28,6 +34,9 @@ LIBRARIES = ("taichi", "quadrants")
 KERNELS = ("auto",) + LIBRARIES   # the values of backend.kernels ("auto": as chosen above)
 ENV = "IBFSI_KERNELS"
 _PIP = {"taichi": "pip install taichi", "quadrants": "pip install 'ibfsi[quadrants]'"}
+VERBOSE_ENV = "IBFSI_VERBOSE"
+_BANNER_ENV = {"taichi": "ENABLE_TAICHI_HEADER_PRINT", "quadrants": "ENABLE_QUADRANTS_HEADER_PRINT"}
+_verbose: bool | None = None   # set_verbose(); None: IBFSI_VERBOSE decides
 
 _selected: str | None = None   # set by select() before the library is bound
 _module = None                 # the bound library (taichi or quadrants module)
@@ -81,11 +90,36 @@ def select(kernels: str) -> str:
     return lib
 
 
+def set_verbose(on: bool = True) -> None:
+    """Print the kernel library's banner and start-up lines (``ibfsi run --verbose``); call it
+    before the library is imported (the banner is printed at import)."""
+    global _verbose
+    _verbose = bool(on)
+
+
+def verbose() -> bool:
+    """Whether the kernel library may print its banner and info messages: :func:`set_verbose`,
+    else ``IBFSI_VERBOSE`` (anything but empty or 0), else no."""
+    if _verbose is not None:
+        return _verbose
+    return os.environ.get(VERBOSE_ENV, "").strip() not in ("", "0")
+
+
 def library():
-    """The kernel library module, importing (binding) it on first use."""
+    """The kernel library module, importing (binding) it on first use; its import banner is
+    printed only when :func:`verbose` is on (or the user's own environment asks for it)."""
     global _module
     if _module is None:
-        _module = importlib.import_module(name())
+        lib = name()
+        env = _BANNER_ENV[lib]
+        quiet = not verbose() and env not in os.environ
+        if quiet:
+            os.environ[env] = "0"
+        try:
+            _module = importlib.import_module(lib)
+        finally:
+            if quiet:
+                os.environ.pop(env, None)
     return _module
 
 

@@ -14,6 +14,8 @@ A probe is paired by :class:`ibfsi.simulation.Simulation` with schedules
   always produce (``"pressure"``: the pressure is solved for only on steps that end at
   an output time of a probe that needs it, and on the last step).
 * ``summary(model, rows) -> dict``: metrics for summary.json.
+* ``notes(summary) -> dict``: a short word on a summary value that would puzzle without one
+  (e.g. why a metric is 0 by construction), printed beside it by ``ibfsi run``; ``{}`` by default.
 * ``get_state()`` / ``set_state(state)``: JSON-able state saved in checkpoints.
 
 Probes are registered in ``PROBES`` (:class:`ProbeEntry`: builder, owned
@@ -44,6 +46,9 @@ class Probe:
         pass
 
     def summary(self, model, rows: list[dict]) -> dict:
+        return {}
+
+    def notes(self, summary: dict) -> dict:
         return {}
 
     def get_state(self) -> dict:

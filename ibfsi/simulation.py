@@ -73,6 +73,15 @@ class Simulation:
         for w in preflight(case):   # before the run directory is touched or anything allocated
             print(w, file=sys.stderr)
         self._check_run_dir(overwrite)
+        try:
+            self._build(case, resume, progress)
+        except BaseException:   # a run that cannot start leaves the lock file as it found it
+            self._release(restore=True)
+            raise
+
+    def _build(self, case: Case, resume: bool, progress: bool | None):
+        """Everything after the run directory is locked: the backend, the model, its probes and
+        outputs (and, resuming, the checkpoint, read and checked but not yet loaded)."""
         be = case.backend
         self.backend = backend.init(be.arch, be.precision, be.threads, be.fft, be.arrays, be.kernels)
         from .build import build_model, make_probes, turn_plane_direction, uniform_step
@@ -106,8 +115,9 @@ class Simulation:
     def _check_run_dir(self, overwrite: bool):
         """Refuse a directory without a checkpoint to resume, a finished run without --overwrite
         (both before the directory is touched), or one another process writes (io/dir_lock.py:
-        exit 4, naming its host and pid); the lock is held until the run ends and released by
-        the kernel if the process dies."""
+        exit 4, naming its host and pid); the lock is held until the run ends, and its file
+        removed then (whatever the status), so that a finished directory holds no lock file
+        naming a dead pid; the kernel releases the lock of a process killed before that."""
         if self.resume and not (self.out / "checkpoint.npz").exists():
             raise RunDirError(f"{self.out}: no checkpoint.npz to resume from")
         if not self.resume:
@@ -134,10 +144,10 @@ class Simulation:
             raise RunDirError(f"{self.out} already holds a run (status {status!r}); "
                               "use --resume to continue it or --overwrite to replace it")
 
-    def _release(self, restore: bool = False):
+    def _release(self, restore: bool = False, remove: bool = False):
         lock = getattr(self, "_lock", None)
         if lock is not None:
-            lock.release(restore)
+            lock.release(restore=restore, remove=remove)
 
     def _manifest(self, status, ended=None):
         return {
@@ -191,6 +201,14 @@ class Simulation:
 
     # ------------------------------------------------------------ the loop
     def run(self) -> dict:
+        """Step to t_end (or until a callback stops the run) and write the summary; the run
+        directory's lock file is removed on the way out, however the run ends."""
+        try:
+            return self._run()
+        finally:
+            self._release(remove=True)
+
+    def _run(self) -> dict:
         self._t0 = time.perf_counter()
         if self.resume:
             self._load_checkpoint(*self._checkpoint)
@@ -224,16 +242,14 @@ class Simulation:
                 bar.close()
             for c in stops:
                 c.restore()
-        try:
-            return self._finish(status, reason)
-        finally:
-            self._release()
+        return self._finish(status, reason)
 
     def _loop(self, bar) -> tuple[str, str | None]:
         """Step to t_end; (status, reason): completed, or what a callback stopped it with."""
         early = [c for c in self.callbacks if not c.after_outputs]
         late = [c for c in self.callbacks if c.after_outputs]
         diagnostics = self.output("diagnostics")
+        first = True   # this process's first step: mostly the kernels' compile
         while self.model.steps < self.n_steps:
             k = self.model.steps + 1
             self.model.step(self.dt, want_pressure=k == self.n_steps or (
@@ -247,8 +263,12 @@ class Simulation:
                 if stop:
                     return stop
             self._record()
+            first_step, first = first, False
             if bar is not None:
-                bar.update(1)
+                if first_step:
+                    restart_clock(bar, self.model.steps)
+                else:
+                    bar.update(1)
                 if self.model.steps % 20 == 0:
                     bar.set_postfix(t=f"{self.model.t:.4g}s", cfl=f"{self.model.cfl(self.dt):.2f}",
                                     refresh=False)
@@ -312,6 +332,28 @@ class Simulation:
         except Exception as e:  # noqa: BLE001
             print(f"ibfsi: quick-look figures not written: {type(e).__name__}: {e}", file=sys.stderr)
         return summary
+
+
+def summary_notes(sim: "Simulation", summary: dict) -> dict:
+    """Each probe's word on a summary value that would puzzle without one (``Probe.notes``),
+    for ``ibfsi run`` to print beside it; a probe that cannot say is skipped."""
+    notes = {}
+    for p in getattr(sim, "probes", []):
+        try:
+            notes.update(p.notes(summary))
+        except Exception:  # noqa: BLE001  (a note must never lose the run's summary)
+            continue
+    return notes
+
+
+def restart_clock(bar, steps_done: int) -> None:
+    """Restart a tqdm progress bar's clock at ``steps_done``: called after the first step a
+    process takes, whose few seconds are mostly the kernels' compile, so that the rate and the
+    ETA count only the steps after it (timed from the compile, the first ETA read the compile
+    time x the steps left: hours).  The bar's elapsed time then starts after the compile too."""
+    bar.reset()   # tqdm's public reset: the clock and the rate estimate start again, count 0
+    bar.initial = bar.n = bar.last_print_n = steps_done
+    bar.refresh()
 
 
 def run(case: Case, out_dir, **kw) -> dict:

@@ -20,6 +20,15 @@ are in :mod:`ibfsi.bodies.bell_metrics`; this module schedules them and names th
     0 for the pacemaker's margin) and t_c the time of its largest inward excursion
     within its first cycle [t_on, t_on + period) (the whole run for one cycle);
     0 when it never moves outward before contracting;
+  - where the flare is 0 by construction (``ibfsi run`` prints the reason beside the 0,
+    ``ibfsi report RUN --out DIR`` puts it in its table: :func:`flare_notes`): ``hyperextension_inside_pct`` (and, under ``uniform``
+    activation, ``hyperextension_pct`` too) — the margin's window opens at its own onset
+    t = 0 with the margin at rest (e = 0) and its tension pulls it inward from that step, so
+    nothing flares ahead of its contraction; it reads more than 0 only when the margin swings
+    back out and then contracts deeper still (its swing out after the contraction is
+    ``overshoot_inside_pct``, the flare the paper means is the far side's).
+    ``hyperextension_pct`` is 0 as well for a run that ends before the outside's onset tau
+    (an empty window: t_end < tau);
   - ``overshoot_pct``: the largest outward excursion over the whole run, max_t e(t)
     (so it also counts the ringing after the tension is released);
   - ``*_inside_pct``: the same for the inside (pacemaker's) margin.
@@ -103,6 +112,7 @@ class MarginExtremes(Probe):
         self.ext_min = {k: 0.0 for k in SIDES}
         self.ext_max = {k: 0.0 for k in SIDES}
         self.flare = flares_for(activation)
+        self.onsets = onsets_for(activation)
 
     def excursions(self, x) -> dict:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -117,6 +127,10 @@ class MarginExtremes(Probe):
 
     def sample(self, model):
         self._sample(model.body.x.astype(np.float64), model.t)
+
+    def notes(self, summary: dict) -> dict:
+        """Why a flare metric of ``summary`` is 0, where it is so by construction (module doc)."""
+        return flare_notes(summary, self.onsets)
 
     def extremes_summary(self) -> dict:
         return {"hyperextension_pct": 100.0 * self.flare["outside"].value,
@@ -146,6 +160,46 @@ def flares_for(activation) -> dict:
     far = far if math.isfinite(far) else 0.0
     window = activation.period if (activation.repeats and activation.period) else math.inf
     return {"inside": Flare(0.0, window), "outside": Flare(far, far + window)}
+
+
+ZERO_FLARE = 1e-9   # % of r: a flare this small reads as 0 (round-off of a margin at rest)
+
+
+def flare_notes(summary: dict, onsets: dict) -> dict:
+    """``{metric: why it is 0}`` for the flare metrics (``hyperextension_pct``,
+    ``hyperextension_inside_pct``) of ``summary`` that read 0, given each side's activation onset
+    (:func:`onsets_for`): by construction when the run ended before the margin's onset, or when
+    the margin fires at t = 0 (the module doc); otherwise it did not move outward before its
+    deepest contraction.  ``ibfsi run`` prints these beside the values, ``ibfsi report RUN``
+    puts them in its summary table."""
+    out = {}
+    t_end = summary.get("t_end")
+    for side, key, other in (("outside", "hyperextension_pct", "overshoot_pct"),
+                             ("inside", "hyperextension_inside_pct", "overshoot_inside_pct")):
+        v, t_on = summary.get(key), onsets.get(side)
+        if not isinstance(v, (int, float)) or abs(v) > ZERO_FLARE or t_on is None:
+            continue   # not 0, or a margin that is never activated (no activation, sector's far side)
+        if isinstance(t_end, (int, float)) and t_end < t_on:
+            out[key] = (f"0 by construction: the run ended at t = {t_end:.3g} s, before this "
+                        f"margin's activation onset at {t_on:.3g} s, so it had no time to flare")
+        elif t_on <= 0.0:
+            out[key] = ("0 by construction: this margin fires at t = 0 from rest and its tension "
+                        "pulls it inward at once, so nothing flares ahead of its contraction; "
+                        f"its swing outward afterwards is {other}")
+        else:
+            out[key] = (f"0: this margin did not move outward between its onset at {t_on:.3g} s "
+                        f"and its deepest contraction; its largest outward excursion is {other}")
+    return out
+
+
+def onsets_for(activation) -> dict:
+    """Each side's activation onset (s): 0 for the pacemaker's margin, the far-side time for the
+    one opposite; a side that never fires (no activation; the ``sector`` pattern's far side) is
+    left out."""
+    if activation is None:
+        return {}
+    far = activation.far_side_time()
+    return {"inside": 0.0, **({"outside": float(far)} if math.isfinite(far) else {})}
 
 
 class BellProbe(MarginExtremes):

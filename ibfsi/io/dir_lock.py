@@ -3,7 +3,13 @@
 The kernel releases a ``flock`` when its process dies (a SIGKILL, a node crash ends the
 process, an out-of-memory kill), so a killed run never leaves a stale lock: the next
 ``ibfsi run --resume`` takes it at once.  The holder writes its host and pid into the file,
-so a refused second writer can name who holds it.  ``flock`` is advisory and per open file:
+so a refused second writer can name who holds it.  A holder that ends the work itself
+releases with ``remove=True``: the file goes (unlinked while still locked), so a finished
+directory holds no lock file naming a dead pid; a file that is still there names a live holder,
+or one killed before it could remove it (the kernel has released that one's lock all the same).
+An ``acquire`` that locked a file another holder removed meanwhile (it opened the file before
+the unlink) notices that the path no longer names its file and takes the lock again on the new
+one.  ``flock`` is advisory and per open file:
 it excludes every ``ibfsi`` process on the machine, and on network file systems that forward
 ``flock`` (NFSv4, Lustre with ``flock`` mounts, GPFS) also processes on other nodes.
 """
@@ -26,7 +32,8 @@ class DirLock:
     """``with DirLock(directory, "run.lock"): ...`` or ``acquire()`` / ``release()``.
 
     ``acquire`` never blocks: it raises :class:`DirLocked` when another process (or another
-    open lock in this process) holds the lock."""
+    open lock in this process) holds the lock.  The context manager releases with
+    ``remove=True``."""
 
     def __init__(self, directory: Path, name: str = "run.lock", what: str = "run directory"):
         self.dir = Path(directory)
@@ -45,13 +52,19 @@ class DirLock:
         if self.fd is not None:
             return self
         self.dir.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            raise DirLocked(f"{self.dir}: the {self.what} is in use by {self.holder()} "
-                            f"(lock {self.path.name}); wait for it to end or stop it first") from None
+        while True:
+            existed = self.path.exists()
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise DirLocked(f"{self.dir}: the {self.what} is in use by {self.holder()} "
+                                f"(lock {self.path.name}); wait for it to end or stop it first") from None
+            if self._names(fd):
+                break
+            os.close(fd)   # its holder removed the file between our open and our lock: lock the new one
+        self._existed = existed
         self._previous = os.pread(fd, 4096, 0)
         os.ftruncate(fd, 0)
         os.pwrite(fd, json.dumps({"host": host(), "pid": os.getpid()}).encode(), 0)
@@ -59,12 +72,24 @@ class DirLock:
         self.fd = fd
         return self
 
-    def release(self, restore: bool = False) -> None:
-        """Unlock; ``restore=True`` puts back the file's previous content (a refused run leaves
-        its directory byte for byte as it was)."""
+    def _names(self, fd: int) -> bool:
+        """Whether ``self.path`` is still the file open as ``fd`` (not removed or replaced)."""
+        try:
+            return os.path.samestat(os.fstat(fd), os.stat(self.path))
+        except FileNotFoundError:
+            return False
+
+    def release(self, restore: bool = False, remove: bool = False) -> None:
+        """Unlock.  ``remove=True`` (the holder ended its work: completed, stopped, failed) deletes
+        the lock file first, so no file naming a dead pid is left behind.  ``restore=True`` (a
+        refused run) puts back the file's previous content, or deletes it when there was none
+        before: the directory is left byte for byte as it was."""
         if self.fd is not None:
             try:
-                if restore:
+                if remove or (restore and not self._existed):
+                    if self._names(self.fd):   # unlinked while still locked: no one can lock it after us
+                        os.unlink(self.path)
+                elif restore:
                     os.ftruncate(self.fd, 0)
                     os.pwrite(self.fd, self._previous, 0)
                 fcntl.flock(self.fd, fcntl.LOCK_UN)
@@ -76,7 +101,7 @@ class DirLock:
         return self.acquire()
 
     def __exit__(self, *exc):
-        self.release()
+        self.release(remove=True)
 
     def __del__(self):
         try:

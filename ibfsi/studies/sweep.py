@@ -121,7 +121,7 @@ def run_sweep(sweep: Sweep | str | Path, out, *, workers: int | None = None, bac
         return _run_locked(sweep, out, cases, points, local, workers, threads, backend, client,
                            scheduler, quiet)
     finally:
-        lock.release()
+        lock.release(remove=True)   # no lock file naming a dead pid is left behind
 
 
 def _run_locked(sweep, out, cases, points, local, workers, threads, backend, client, scheduler, quiet):

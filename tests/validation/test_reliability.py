@@ -276,7 +276,9 @@ def test_manifest(reference):
     assert man["host"] and man["status"] == "completed"
     assert datetime.fromisoformat(man["ended"]) >= datetime.fromisoformat(man["started"])
     resolved = tomllib.loads((reference / "case.toml").read_text())
-    assert man["case"]["grid"] == resolved["grid"] == {"cells": [32, 32], "length": [2 * np.pi] * 2}
+    given = {k: v for k, v in man["case"]["grid"].items() if v is not None}   # (case.toml drops None)
+    assert given == resolved["grid"] == {"cells": [32, 32], "length": [2 * np.pi] * 2,
+                                         "geometry": "cartesian"}
     assert man["case"]["backend"]["threads"] == 1
     assert not [p.name for p in reference.iterdir() if p.name.endswith(".tmp")]  # atomic writes
 

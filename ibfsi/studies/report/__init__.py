@@ -1,5 +1,9 @@
 """``ibfsi report DIR [DIR...] --out RDIR``: a Markdown report of sweep results with figures.
 
+(Given one run directory instead, ``ibfsi report RUN --out RDIR`` writes that run's
+report.md and quick-look figures into RDIR (:func:`make_run_report`); without ``--out`` it
+redraws RUN/figures.)
+
 Reads each DIR/results.csv (built by ``ibfsi sweep`` / ``ibfsi gather``) and, for time
 series, the points' diagnostics.csv; writes RDIR/report.md and small PNG figures next
 to it.  Sections, each written only when the data has what it needs (otherwise the
@@ -79,6 +83,52 @@ def make_report(dirs, out=None) -> Path:
     atomic_write_text(out / "report.md", "\n".join(lines))
     (out / "report.md").chmod(0o644)
     return out / "report.md"
+
+
+def _run_notes(run: Path, summary: dict) -> dict:
+    """The words ``ibfsi run`` prints beside puzzling summary values (the flare metrics' zeros,
+    :func:`ibfsi.bodies.bell_probes.flare_notes`), from the run's case.toml."""
+    from ...bodies.bell_probes import flare_notes, onsets_for
+    from ...io.quicklook import run_info
+
+    try:
+        return flare_notes(summary, onsets_for(run_info(run).activation))
+    except Exception:  # noqa: BLE001  (a note must not cost the report)
+        return {}
+
+
+def make_run_report(run, out) -> list[Path]:
+    """``ibfsi report RUN --out RDIR`` for one run directory: RDIR/report.md (the run's status
+    and summary metrics, its figures) and the quick-look figures
+    (:mod:`ibfsi.io.quicklook`) drawn into RDIR; returns the files written, report.md first."""
+    import json
+
+    from ...io.quicklook import make_figures
+
+    run, out = Path(run), Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    figs = make_figures(run, out)
+    try:
+        summary = json.loads((run / "summary.json").read_text())
+    except (OSError, ValueError):
+        summary = {}
+    lines = [f"# ibfsi run report: {run.name}", "",
+             f"Generated {datetime.now(timezone.utc).isoformat(timespec='seconds')} by `ibfsi report "
+             f"{run} --out {out}`.", ""]
+    if summary:
+        notes = _run_notes(run, summary)   # e.g. why a flare metric is 0 by construction
+        lines += ["## Summary", ""] + md_table(
+            ["metric", "value", "note"], [[k, f"{v:.6g}" if isinstance(v, float) else v, notes.get(k, "")]
+                                          for k, v in summary.items() if not isinstance(v, (dict, list))])
+    else:
+        lines += [f"*Not available:* `{run}` has no readable summary.json (the run may still be "
+                  "going, or was killed).", ""]
+    lines += ["## Figures", ""]
+    lines += [f"![{p.name}]({p.name})" if p.suffix in (".png", ".gif") else f"[{p.name}]({p.name})"
+              for p in figs] or ["No figure could be drawn from this run."]
+    atomic_write_text(out / "report.md", "\n".join(lines) + "\n")
+    (out / "report.md").chmod(0o644)
+    return [out / "report.md"] + figs
 
 
 def main(args) -> int:
