@@ -106,6 +106,8 @@ def build_body(case, grid) -> ImmersedBody:
     if b.initial_stretch is not None:
         c = mesh.points.mean(axis=0) if b.center is None else np.asarray(b.center)
         x0 = c + (mesh.points - c) * np.asarray(b.initial_stretch)
+        if grid.axisymmetric:   # about the centre on the axis: r scaled, the axis kept
+            c = body_center(case)
     material = MATERIAL_LAWS[case.material.law].material(case.material)
     return ImmersedBody(mesh, material, grid, activation=build_activation(case),
                         x0=x0, kernel=b.kernel, transfer=transfer_mode(case, grid),

@@ -15,7 +15,9 @@
   T ln(R_o / R_i), the exact jump across a thick ring under uniform hoop stress T
   (radial equilibrium d sigma_rr/dr = (sigma_tt - sigma_rr)/r = T/r).
 * ``oscillation_period``: mean spacing of the successive maxima of the aspect
-  ratio (x-extent / y-extent) of a stretched, released body.
+  ratio (x-extent / y-extent; axisymmetric: the axial extent over the diameter, so that a
+  body stretched along its axis compares with a 3D one stretched along x) of a stretched,
+  released body.
 """
 
 from __future__ import annotations
@@ -115,6 +117,8 @@ class AspectProbe(Probe):
     def row(self, model, fields):
         x = model.body.x
         ext = x.max(axis=0) - x.min(axis=0)
+        if getattr(model.body, "axisymmetric", False):   # axial extent over diameter
+            return {"aspect": float(ext[1] / (2 * x[:, 0].max()))}
         return {"aspect": float(ext[0] / ext[1])}
 
     def summary(self, model, rows):

@@ -52,13 +52,13 @@ def _ball_volume(dim, semi_axes):
     return (math.pi if dim == 2 else 4 * math.pi / 3) * math.prod(semi_axes)
 
 
-def _solid(name, dim, mesher, doc, key, radius_of):
+def _solid(name, dim, mesher, doc, key, radius_of, **extra):
     axes = (lambda b: [b.radius] * dim) if key == "radius" else (lambda b: list(b.semi_axes))
     BODY_SHAPES.register(BodyShape(
         name=name, dim=dim, doc=doc, keys={key: {"radius": RADIUS, "semi_axes": SEMI_AXES}[key]},
         required=(key,), build=lambda b, c, h: mesher(b, c, h),
         extent=radius_of, axis_extents=_stretched if key == "semi_axes" else None,
-        volume=lambda b: _ball_volume(dim, axes(b))))
+        volume=lambda b: _ball_volume(dim, axes(b)), **extra))
 
 
 def _shell(name, dim, mesher, doc, probes=()):
@@ -74,7 +74,10 @@ _solid("disk", 2, lambda b, c, h: shapes.disk(b.radius, c, h), "a solid disk", "
 _shell("annulus", 2, shapes.annulus, "a thick ring with hoop fibres (pressurised-ring test)",
        probes=("pressure_jump",))
 _solid("ellipse", 2, lambda b, c, h: shapes.ellipse(b.semi_axes, c, h), "a solid ellipse", "semi_axes", None)
-_solid("ball", 3, lambda b, c, h: shapes.ball(b.radius, c, h), "a solid ball", "radius", lambda b: b.radius)
+_solid("ball", 3, lambda b, c, h: shapes.ball(b.radius, c, h), "a solid ball", "radius", lambda b: b.radius,
+       meridian=lambda b, c, h: shapes.half_disk(b.radius, c[1], h),   # axisymmetric: its meridian
+       meridian_area=lambda b: 0.5 * math.pi * b.radius ** 2)
+
 _shell("spherical_shell", 3, shapes.spherical_shell, "a thick spherical shell with hoop fibres")
 _solid("ellipsoid", 3, lambda b, c, h: shapes.ellipsoid(b.semi_axes, c, h), "a solid ellipsoid",
        "semi_axes", None)

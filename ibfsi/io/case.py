@@ -222,9 +222,9 @@ def _check_axisymmetric(data: dict, err) -> None:
     if data["material"]["viscosity"]:
         err("material", "viscosity", "the Kelvin-Voigt solid is not available in the axisymmetric "
             "geometry (0 only)")
-    for key in ("initial_stretch",):
-        if b[key] is not None:
-            err("body", key, "is not available in the axisymmetric geometry")
+    if b["initial_stretch"] is not None and len(b["initial_stretch"]) != 2:
+        err("body", "initial_stretch", f"has {len(b['initial_stretch'])} entries; axisymmetric: "
+            f"[s_r, s_z], a stretch about the centre on the axis")
     if b["transfer"] not in ("auto", "nodal"):
         err("body", "transfer", f"{b['transfer']!r}: the axisymmetric geometry couples at the nodes "
             f"(auto or nodal)")

@@ -81,6 +81,30 @@ def ellipse(semi_axes, center=None, h=0.1) -> SolidMesh:
     return SolidMesh(points + _center(center, 2), cells)
 
 
+def half_disk(radius, z_center=0.0, h=0.1) -> SolidMesh:
+    """The meridian of a ball for the axisymmetric geometry: the half disk ``r >= 0``,
+    ``r^2 + (z - z_c)^2 <= R^2`` in (r, z), on rings ``rho_k = k R / n`` (``n = ceil(R / (0.9 h))``)
+    of ``ceil(pi rho_k / h)`` equal arcs from the south to the north pole, both poles on the
+    axis (r = 0 exactly), Delaunay-triangulated (the half disk is convex)."""
+    R = float(radius)
+    _check_h(h, R)
+    n = _count(R, _RING_SPACING * h)
+    pts = [np.zeros((1, 2))]
+    for k in range(1, n + 1):
+        rho = k * R / n
+        m = _count(math.pi * rho, h, minimum=2)
+        phi = np.linspace(-0.5 * math.pi, 0.5 * math.pi, m + 1)
+        ring = np.stack([rho * np.cos(phi), rho * np.sin(phi)], axis=1)
+        ring[0, 0] = ring[-1, 0] = 0.0
+        pts.append(ring)
+    points = np.concatenate(pts)
+    points[:, 0] = np.maximum(points[:, 0], 0.0)
+    cells = Delaunay(points).simplices
+    A = np.abs(np.cross(points[cells[:, 1]] - points[cells[:, 0]], points[cells[:, 2]] - points[cells[:, 0]]))
+    cells = cells[A > 1e-12 * R * R]                    # slivers along the axis, if any
+    return SolidMesh(points + np.array([0.0, float(z_center)]), cells)
+
+
 def disk(radius, center=None, h=0.1) -> SolidMesh:
     """Filled disk of the given radius."""
     return ellipse((radius, radius), center, h)

@@ -1,0 +1,182 @@
+"""Tables (and a figure) of the axisymmetric bell's sweeps (issue 34; criteria:
+docs/axisymmetric/criteria.md, written before the runs).
+
+    python tools/axisymmetric_table.py ~/ibfsi-runs/swim_converge_axisymmetric [MORE_SWEEPS ...] \
+        --out docs/axisymmetric [--converge]
+
+For each completed point: grid (cells, dx as a fraction of r), box (R x L_z), dt, swim per cycle
+(mm, + = forward), contraction, flare (hyperextension), overshoot (% r), min J, the
+stopping-vortex circulation, wall time.  With ``--converge`` (one sweep whose points differ in
+the grid only): per cycle, the observed order from the three finest grids
+``p = log2((S_4h - S_2h) / (S_2h - S_h))`` and the Richardson estimate
+``S_inf = S_h + (S_h - S_2h) / (2^p - 1)`` where 0.5 <= p <= 4 (else none: not asymptotic), and
+the criterion's verdict: converged for the sign when the two finest grids differ by less than
+20 % of the finest value and the Richardson estimate has the finest grid's sign.
+
+Writes OUT/<sweep>.md and OUT/<sweep>.csv, OUT/<sweep>.png (swim per cycle against dx) with
+``--converge``, and copies each point's summary.json, case.toml and diagnostics.csv to
+OUT/points/<sweep>_<index>/.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import shutil
+import tomllib
+from pathlib import Path
+
+R_BELL = 0.02
+
+
+def load_points(sweep: Path) -> list[dict]:
+    rows = []
+    for p in sorted((sweep / "points").iterdir()):
+        f = p / "summary.json"
+        if not f.exists():
+            continue
+        s = json.loads(f.read_text())
+        if s.get("status") != "completed":
+            continue
+        case = tomllib.loads((p / "case.toml").read_text())
+        g = case["grid"]
+        nr = g["cells"][0]
+        h = g["length"][0] / nr
+        per = s.get("swim_distance_per_cycle") or [s["swim_distance_axial"]]
+        act = case["activation"]
+        rows.append({"sweep": sweep.name, "index": p.name, "dir": p, "cells": g["cells"],
+                     "r_over_dx": R_BELL / h, "box": g["length"], "dt": s["dt"],
+                     "mu": case["material"]["shear_modulus"], "rise": act["rise"], "hold": act["hold"],
+                     "release": act["release"],
+                     "swim_mm": [1e3 * v for v in per], "contraction_pct": s["contraction_pct"],
+                     "hyperextension_pct": s["hyperextension_pct"], "overshoot_pct": s["overshoot_pct"],
+                     "min_J": s["min_J"], "circulation": s.get("circulation_outside"),
+                     "wall_s": s["wall_seconds"]})
+    return rows
+
+
+def richardson(values_coarse_to_fine: list[float]) -> dict:
+    """Observed order and Richardson estimate from the last three values (h halving)."""
+    if len(values_coarse_to_fine) < 3:
+        return {"note": "needs three grids"}
+    s4, s2, s1 = values_coarse_to_fine[-3:]
+    d_coarse, d_fine = s2 - s4, s1 - s2
+    out = {"diff_finest": d_fine}
+    if d_fine != 0 and d_coarse / d_fine > 0:
+        p = math.log2(d_coarse / d_fine)
+        out["p"] = p
+        if 0.5 <= p <= 4:
+            out["richardson"] = s1 + d_fine / (2 ** p - 1)
+    out["converged"] = (abs(d_fine) < 0.2 * abs(s1) and "richardson" in out
+                        and math.copysign(1, out["richardson"]) == math.copysign(1, s1))
+    return out
+
+
+def table(rows: list[dict]) -> list[str]:
+    head = ("| point | cells | dx | box R x L_z (cm) | dt (ms) | mu (Pa) | pulse rise/hold/release (s) "
+            "| swim per cycle (mm) | contraction % r | flare % r | overshoot % r | min J "
+            "| circulation (m^2/s) | wall (s) |")
+    out = [head, "|" + "---|" * head.count("|")[:-1] if False else "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        swim = ", ".join(f"{v:+.3f}" for v in r["swim_mm"])
+        circ = f"{r['circulation']:.3g}" if r["circulation"] is not None else ""
+        out.append(f"| {r['sweep']}/{r['index']} | {r['cells'][0]}x{r['cells'][1]} | r/{r['r_over_dx']:.0f} "
+                   f"| {100 * r['box'][0]:.2f} x {100 * r['box'][1]:.0f} | {1e3 * r['dt']:.4g} | {r['mu']:g} "
+                   f"| {r['rise']:g}/{r['hold']:g}/{r['release']:g} | {swim} | {r['contraction_pct']:.2f} "
+                   f"| {r['hyperextension_pct']:.2f} | {r['overshoot_pct']:.2f} | {r['min_J']:.3f} | {circ} "
+                   f"| {r['wall_s']:.0f} |")
+    return out
+
+
+def convergence(rows: list[dict]) -> list[str]:
+    rows = sorted(rows, key=lambda r: r["r_over_dx"])
+    rows = [r for r in rows if r["r_over_dx"] >= 15.9]      # the h-halving sequence r/16, r/32, ...
+    n_cyc = min(len(r["swim_mm"]) for r in rows)
+    out = ["", "Convergence (grids r/16, r/32, ... halving; the three finest):", "",
+           "| cycle | " + " | ".join(f"r/{r['r_over_dx']:.0f}" for r in rows)
+           + " | finest difference | observed order p | Richardson | converged (criterion) |",
+           "|" + "---|" * (len(rows) + 5)]
+    for c in range(n_cyc):
+        vals = [r["swim_mm"][c] for r in rows]
+        rc = richardson(vals)
+        p = f"{rc['p']:.2f}" if "p" in rc else rc.get("note", "none (not monotone)")
+        ri = f"{rc['richardson']:+.3f}" if "richardson" in rc else "none"
+        out.append(f"| {c + 1} | " + " | ".join(f"{v:+.3f}" for v in vals)
+                   + f" | {rc.get('diff_finest', float('nan')):+.3f} | {p} | {ri} | "
+                   + ("yes" if rc.get("converged") else "no") + " |")
+    for key, name in (("contraction_pct", "contraction % r"), ("overshoot_pct", "overshoot % r"),
+                      ("min_J", "min J")):
+        vals = [r[key] for r in rows]
+        rc = richardson(vals)
+        p = f"{rc['p']:.2f}" if "p" in rc else "none"
+        ri = f"{rc['richardson']:.3f}" if "richardson" in rc else "none"
+        out.append(f"| {name} | " + " | ".join(f"{v:.3f}" for v in vals)
+                   + f" | {rc.get('diff_finest', float('nan')):+.3f} | {p} | {ri} | |")
+    return out
+
+
+def figure(rows: list[dict], path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = sorted(rows, key=lambda r: r["r_over_dx"])
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    n_cyc = min(len(r["swim_mm"]) for r in rows)
+    x = [r["r_over_dx"] for r in rows]
+    for c in range(n_cyc):
+        ax.plot(x, [r["swim_mm"][c] for r in rows], "o-", label=f"cycle {c + 1}")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(x, [f"r/{v:.0f}" for v in x])
+    ax.set_xlabel("grid spacing dx")
+    ax.set_ylabel("swim per cycle (mm, + forward)")
+    ax.set_title("axisymmetric bell, shipped pulse: swim per cycle against the grid")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sweeps", nargs="+", type=Path)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--converge", action="store_true")
+    a = ap.parse_args()
+    a.out.mkdir(parents=True, exist_ok=True)
+    for sweep in a.sweeps:
+        rows = load_points(sweep.expanduser())
+        if not rows:
+            print(f"{sweep}: no completed point")
+            continue
+        lines = [f"# {sweep.name}", "", f"Completed points: {len(rows)} (tools/axisymmetric_table.py).", ""]
+        lines += table(rows)
+        if a.converge:
+            lines += convergence(rows)
+            figure(rows, a.out / f"{sweep.name}.png")
+            lines += ["", f"![swim per cycle against the grid]({sweep.name}.png)"]
+        (a.out / f"{sweep.name}.md").write_text("\n".join(lines) + "\n")
+        with (a.out / f"{sweep.name}.csv").open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["point", "cells", "r_over_dx", "R", "L_z", "dt", "mu", "rise", "hold", "release",
+                        "swim_per_cycle_mm", "contraction_pct", "hyperextension_pct", "overshoot_pct",
+                        "min_J", "circulation", "wall_s"])
+            for r in rows:
+                w.writerow([f"{r['sweep']}/{r['index']}", "x".join(map(str, r["cells"])), f"{r['r_over_dx']:.3f}",
+                            r["box"][0], r["box"][1], r["dt"], r["mu"], r["rise"], r["hold"], r["release"],
+                            " ".join(f"{v:.6f}" for v in r["swim_mm"]), r["contraction_pct"],
+                            r["hyperextension_pct"], r["overshoot_pct"], r["min_J"], r["circulation"], r["wall_s"]])
+        for r in rows:
+            dst = a.out / "points" / f"{r['sweep']}_{r['index']}"
+            dst.mkdir(parents=True, exist_ok=True)
+            for name in ("summary.json", "case.toml", "diagnostics.csv"):
+                shutil.copy2(r["dir"] / name, dst / name)
+        print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
