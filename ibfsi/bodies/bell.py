@@ -1,28 +1,44 @@
-"""Axisymmetric oblate jellyfish bell: profile, 3D tetrahedral mesh, exact volume.
+"""Axisymmetric jellyfish bell: profile, 3D tetrahedral mesh, exact volume.
 
 Geometry (Hoover et al., PNAS 2021 use a hemi-ellipsoidal bell of diameter
 4 cm; their supplementary geometry is not available here, so the numbers
 below marked *our choice* are ours, not the paper's):
 
-* Outer (exumbrellar) surface: the hemi-ellipsoid
-  ``rho = R sin(phi)``, ``z = H cos(phi)``, ``phi in [0, pi/2]``
-  (``phi`` the parametric polar angle, 0 at the apex, pi/2 at the margin),
+* Outer (exumbrellar) surface: the ellipsoid of revolution with horizontal semi-axis
+  ``R = radius`` and vertical semi-axis ``H = height``, from the apex down to the margin plane
+  ``c H`` below its centre (``c = margin_cut``, ``0 <= c < 1``):
+  ``rho = R sin(phi)``, ``z = H (cos(phi) + c)``, ``phi in [0, phi_m]``,
+  ``phi_m = pi/2 + asin(c)``
+  (``phi`` the parametric polar angle, 0 at the apex, ``phi_m`` at the margin),
   ``rho`` the distance from the bell axis, ``z`` the height above the margin
-  plane.  ``R = radius`` (margin radius, 0.02 m in the paper) and
-  ``H = height``; default ``H = 0.6 R`` (*our choice*: an oblate,
-  Aurelia-like bell with fineness ratio H / 2R = 0.3).
+  plane.
+* ``c = 0`` (the default): the hemi-ellipsoid cut at its equator, ``phi_m = pi/2``; ``R`` is the
+  margin radius (0.02 m in the paper), ``H`` the apex height; default ``H = 0.6 R`` (*our
+  choice*: an oblate, Aurelia-like bell with fineness ratio H / 2R = 0.3).
+* ``c > 0``: the wall continues past the equator (where ``rho = R``, the widest radius) down to
+  the cut, so the bell is deeper than a hemi-ellipsoid: margin radius ``R (1 - c^2)^(1/2)``,
+  apex ``H (1 + c)`` above the margin plane.  Source of the shape: the 2D bell of Hoover & Miller
+  (2015) in IB2d, ``matIB2d/Examples/Example_Jellyfish_Swimming/Hoover_Jellyfish/
+  Make_Jelly_Geometry.m``: the ellipse ``x = a cos(theta)``, ``y = b sin(theta)``, ``a = 0.5``,
+  ``b = 0.75``, cut at ``y = d = -0.25``, i.e. ``H / R = 1.5`` and ``c = -d / b = 1/3``, the
+  muscles on the quarter of each side's arc next to the margin (see
+  ``cases/bell_hoover_miller_axisymmetric.toml``, ``docs/axisymmetric/hoover_miller_shape.md``).
 * ``sigma in [0, 1]``: outer arc length from the apex divided by the
-  apex-to-margin arc length ``S``.
+  apex-to-margin arc length ``S`` (the whole arc to ``phi_m``).
 * Wall thickness measured along the inward normal ``n`` of the outer surface,
   tapering from the apex to the margin (profile and values *our choice*):
   ``t(sigma) = t_m + (t_a - t_m) cos(pi sigma / 2)`` — zero slope at the apex
   so the inner surface is smooth on the axis; defaults ``t_a = 0.25 R``
   (5 mm) and ``t_m = 0.10 R`` (2 mm: 3.2 cells at dx = R/32, 6.8 cells at
-  the paper's finest dx = 30 cm / 1024).
+  the paper's finest dx = 30 cm / 1024).  ``t_a = t_m``: a uniform wall.
 * A point of the wall: ``X(sigma, xi) = P(phi(sigma)) - xi t(sigma) n(phi(sigma))``
   with ``xi in [0, 1]`` from the outer (0) to the inner, subumbrellar (1)
-  surface.  At the margin the normal is horizontal, so the margin is a flat
+  surface.  ``c = 0``: at the margin the normal is horizontal, so the margin is a flat
   annulus ``R - t_m <= rho <= R`` in the plane ``z = 0`` (``rim = "flat"``, the default).
+  ``c > 0``: the end face is the normal segment at the outer margin point ``(R (1 - c^2)^(1/2),
+  0)``, tilted ``atan(R c / (H (1 - c^2)^(1/2)))`` from the horizontal (13.3 deg for the
+  Hoover & Miller bell), its inner edge above the margin plane; the margin plane is that of the
+  outer (exumbrellar) margin edge.
 * ``rim = "round"`` (*our choice*, a factor of the forward-swimming study): the last
   ``a = t_m / 2`` of the outer arc is rounded inside the flat rim's envelope.  With
   ``sigma_r = 1 - a / S``, each layer is stopped short:
@@ -35,8 +51,9 @@ below marked *our choice* are ours, not the paper's):
 * Muscle band (*our choice* of extent, after the paper's "coronally oriented,
   subumbrellar musculature" along the margin): the subumbrellar half of the
   wall (``xi >= 1/2``) within ``muscle_fraction`` (default 0.25) of the outer
-  arc length from the margin (``sigma >= 1 - muscle_fraction``).  Fibres
-  ``f0 = e_theta`` (circumferential) at each element centroid.
+  arc length from the margin (``sigma >= 1 - muscle_fraction``; with ``c > 0`` a fraction of the
+  whole arc down to the cut).  Fibres ``f0 = e_theta`` (circumferential) at each element
+  centroid.
 
 Mesh: a triangulated outer surface — apex node, then rings at fixed
 ``sigma`` (a ring boundary exactly at the muscle edge), ``n_k`` nodes per
@@ -51,7 +68,7 @@ thickness is <= ``h``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import ceil, pi
+from math import asin, ceil, pi
 
 import numpy as np
 
@@ -71,18 +88,21 @@ class BellProfile:
     apex_thickness: float = APEX_THICKNESS_RATIO * DEFAULT_RADIUS
     margin_thickness: float = MARGIN_THICKNESS_RATIO * DEFAULT_RADIUS
     rim: str = "flat"
+    margin_cut: float = 0.0     # c: the margin plane c H below the ellipse's centre
 
     def __post_init__(self):
         R, H, ta, tm = self.radius, self.height, self.apex_thickness, self.margin_thickness
         if self.rim not in RIMS:
             raise ValueError(f"bell: rim must be one of {', '.join(map(repr, RIMS))}, not {self.rim!r}")
+        if not 0.0 <= self.margin_cut < 1.0:
+            raise ValueError(f"bell: margin_cut must be in [0, 1), not {self.margin_cut!r}")
         if min(R, H, ta, tm) <= 0:
             raise ValueError("bell: radius, height and thicknesses must be positive")
         if ta >= H or tm >= R:
             raise ValueError("bell: apex_thickness must be < height and margin_thickness < radius")
         # fine table for sigma(phi) by the trapezoid rule (the exact-volume
         # route uses the incomplete elliptic integral instead)
-        phi = np.linspace(0.0, pi / 2, 8193)
+        phi = np.linspace(0.0, self.phi_margin, 8193)
         speed = np.sqrt((R * np.cos(phi)) ** 2 + (H * np.sin(phi)) ** 2)
         s = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(phi))])
         object.__setattr__(self, "_phi_table", phi)
@@ -97,6 +117,21 @@ class BellProfile:
             jac = d_sig[:, 0] * d_xi[:, 1] - d_sig[:, 1] * d_xi[:, 0]
             if np.any(jac >= 0):  # (rho, z) frame: d/dsigma x d/dxi < 0 everywhere if valid
                 raise ValueError("bell: wall too thick for the curvature (inner surface folds)")
+
+    @property
+    def phi_margin(self) -> float:
+        """The margin's parametric angle phi_m = pi/2 + asin(c) (pi/2 for the hemi-ellipse)."""
+        return pi / 2 + asin(self.margin_cut)
+
+    @property
+    def margin_radius(self) -> float:
+        """The outer margin edge's distance from the axis, R (1 - c^2)^(1/2) (R for c = 0)."""
+        return self.radius * (1.0 - self.margin_cut ** 2) ** 0.5
+
+    @property
+    def apex_height(self) -> float:
+        """The outer apex's height above the margin plane, H (1 + c)."""
+        return self.height * (1.0 + self.margin_cut)
 
     @property
     def arc_length(self) -> float:
@@ -158,10 +193,12 @@ class BellProfile:
 
     def _flat_point(self, sigma, xi) -> np.ndarray:
         phi = self.phi_of_sigma(sigma)
-        p = np.stack([self.radius * np.sin(phi), self.height * np.cos(phi)], axis=-1)
+        p = np.stack([self.radius * np.sin(phi), self.height * (np.cos(phi) + self.margin_cut)], axis=-1)
+        p[sigma >= 1.0, 1] = 0.0     # the outer margin edge exactly in the margin plane
         p = p - (xi * self.thickness(sigma))[:, None] * self.normal(sigma)
         p[sigma <= 0.0, 0] = 0.0     # exactly on the axis
-        p[sigma >= 1.0, 1] = 0.0     # exactly in the margin plane
+        if self.margin_cut == 0.0:
+            p[sigma >= 1.0, 1] = 0.0  # c = 0: the normal is horizontal, the whole end in the plane
         return p
 
     def d_dsigma(self, sigma, xi) -> np.ndarray:
@@ -256,7 +293,7 @@ def _zip_rings(ia: np.ndarray, ib: np.ndarray, pa: np.ndarray, pb: np.ndarray) -
 
 
 def resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction, h,
-                    h_cells_per_radius: int, who: str, rim: str = "flat"):
+                    h_cells_per_radius: int, who: str, rim: str = "flat", margin_cut: float = 0.0):
     """The defaults of the bell's dimensions (our choices, see the module docstring), checked:
     returns (BellProfile, node spacing h; default R / h_cells_per_radius)."""
     R = float(radius)
@@ -268,20 +305,22 @@ def resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fra
         raise ValueError(f"{who}: h must be positive")
     if not 0.0 <= muscle_fraction <= 1.0:
         raise ValueError(f"{who}: muscle_fraction must be in [0, 1]")
-    return BellProfile(R, height, apex_thickness, margin_thickness, rim), h
+    return BellProfile(R, height, apex_thickness, margin_thickness, rim, float(margin_cut)), h
 
 
 def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
             apex_thickness: float | None = None, margin_thickness: float | None = None,
             muscle_fraction: float = MUSCLE_FRACTION, h: float | None = None,
-            center=(0.0, 0.0, 0.0), max_edge_ratio: float = 1.5, rim: str = "flat") -> SolidMesh:
+            center=(0.0, 0.0, 0.0), max_edge_ratio: float = 1.5, rim: str = "flat",
+            margin_cut: float = 0.0) -> SolidMesh:
     """Tetrahedral mesh of the 3D bell, axis along +z (margin toward apex).
 
     Parameters default to ``height = 0.6 R``, ``apex_thickness = 0.25 R``,
     ``margin_thickness = 0.10 R``, ``muscle_fraction = 0.25``,
-    ``h = R / 16``, ``rim = "flat"`` (all our choices; see the module docstring).  ``center``
-    is the centre of the margin circle: the bell occupies
-    ``center_z <= z <= center_z + height``.
+    ``h = R / 16``, ``rim = "flat"`` (all our choices; see the module docstring),
+    ``margin_cut = 0`` (the hemi-ellipsoid; 1/3 with ``height = 1.5 R``: the Hoover & Miller
+    bell).  ``center`` is the centre of the (outer) margin circle: the bell occupies
+    ``center_z <= z <= center_z + height (1 + margin_cut)``.
 
     Node spacing along meridians, along rings and through the thickness is
     <= ``h``; where the surface diagonals and the through-thickness spacing
@@ -293,13 +332,13 @@ def bell_3d(radius: float = DEFAULT_RADIUS, height: float | None = None,
     (:class:`~ibfsi.bodies.geometry.BodyData`, ``kind = "bell_3d"``) has
     ``theta = atan2(y, x)`` of each element centroid about the axis,
     ``fibres = e_theta``, ``margin_nodes`` = the mid-thickness margin ring
-    (``xi = 1/2``, radius ``R - t_m/2``, ``z = 0``; ``"all"``: every margin
+    (``xi = 1/2``; radius ``R - t_m/2``, ``z = 0`` for ``margin_cut = 0``; ``"all"``: every margin
     node, all layers), ``apex`` = the outer apex node, ``axis = (0, 0, 1)``,
     ``n_layers`` and ``element_data`` with ``sigma`` and ``xi`` of each element
     (mean over its vertices).
     """
     prof, h = resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction,
-                              h, 16, "bell_3d", rim)
+                              h, 16, "bell_3d", rim, margin_cut)
     center = np.asarray(center, dtype=float)
     if center.shape != (3,):
         raise ValueError("bell_3d: center must have 3 entries")

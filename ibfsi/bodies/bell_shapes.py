@@ -10,10 +10,16 @@ from ..keys import Key
 from . import bell, section
 from .registry import BODY_SHAPES, BodyShape
 
-RADIUS = Key("float", None, "bell margin radius r; ring mean radius", unit="m", gt=0)
+RADIUS = Key("float", None, "bell: horizontal semi-axis r of the exumbrellar ellipsoid (the margin "
+             "radius when margin_cut = 0, the widest radius otherwise); ring mean radius", unit="m", gt=0)
 BELL_KEYS = {
     "radius": RADIUS,
-    "height": Key("float", None, "bell: vertical semi-axis of the exumbrellar hemi-ellipsoid", unit="m", gt=0),
+    "height": Key("float", None, "bell: vertical semi-axis of the exumbrellar ellipsoid (the apex height "
+                  "above the margin when margin_cut = 0)", unit="m", gt=0),
+    "margin_cut": Key("float", None, "bell: the margin plane's depth below the ellipse's centre, fraction "
+                      "of the vertical semi-axis (height), < 1; default 0: the hemi-ellipsoid cut at its "
+                      "equator; 1/3 with height = 1.5 radius: the Hoover & Miller (2015) bell "
+                      "(ibfsi.bodies.bell)", min=0),
     "apex_thickness": Key("float", None, "bell: mesoglea thickness at the apex", unit="m", gt=0),
     "margin_thickness": Key("float", None, "bell: mesoglea thickness at the margin", unit="m", gt=0),
     "muscle_fraction": Key("float", None, "bell: muscle band extent from the margin, fraction of the arc "
@@ -24,11 +30,21 @@ BELL_KEYS = {
 THICKNESS = Key("float", None, "ring: radial wall thickness", unit="m", gt=0)
 
 
-def bell_height(b) -> float:
+def bell_semi_axis(b) -> float:
+    """The exumbrella's vertical semi-axis H (``body.height``, default 0.6 r)."""
     return b.height if b.height is not None else bell.HEIGHT_RATIO * b.radius
 
 
+def bell_height(b) -> float:
+    """The bell's vertical size, apex above the margin plane: H (1 + margin_cut)."""
+    if not b.margin_cut:
+        return bell_semi_axis(b)
+    return bell_semi_axis(b) * (1.0 + b.margin_cut)
+
+
 def _bell_check(b, err):
+    if b.margin_cut is not None and b.margin_cut >= 1:
+        err("margin_cut", f"{b.margin_cut:g} must be < 1 (at 1 the margin closes on the axis)")
     if b.radius is None:
         return
     r = b.radius
@@ -36,7 +52,7 @@ def _bell_check(b, err):
         v = getattr(b, key)
         if v is not None and v > 2 * r:
             err(key, f"{v:g} m is implausibly large for a bell of radius {r:g} m")
-    ht = bell_height(b)
+    ht = bell_semi_axis(b)
     at = b.apex_thickness if b.apex_thickness is not None else bell.APEX_THICKNESS_RATIO * r
     if at >= ht:
         err("apex_thickness", f"must be smaller than the bell height ({ht:g} m)")
@@ -44,7 +60,8 @@ def _bell_check(b, err):
 
 def _wall(b) -> dict:
     return dict(radius=b.radius, height=b.height, apex_thickness=b.apex_thickness,
-                margin_thickness=b.margin_thickness, rim=b.rim or "flat")
+                margin_thickness=b.margin_thickness, rim=b.rim or "flat",
+                margin_cut=b.margin_cut if b.margin_cut is not None else 0.0)
 
 
 def bell_meridian(b, c, h):

@@ -1,7 +1,7 @@
 """2D bodies: the vertical bell section through the axis, and the margin ring.
 
 ``bell_section`` — the cut of the 3D bell (:mod:`ibfsi.bodies.bell`, same
-profile, thickness taper and defaults) by the plane through the axis
+profile, margin cut, thickness taper and defaults) by the plane through the axis
 containing the pacemaker: coordinates ``(x, y)`` with ``y`` the bell axis
 (height above the margin plane) and the wall arc running from the margin at
 ``+x`` (azimuth 0) over the apex to the margin at ``-x`` (azimuth pi).  A
@@ -70,9 +70,10 @@ def _section_fibres(prof, el_sigma, el_xi, plus):
 def bell_section(radius: float = DEFAULT_RADIUS, height: float | None = None,
                  apex_thickness: float | None = None, margin_thickness: float | None = None,
                  muscle_fraction: float = MUSCLE_FRACTION, h: float | None = None,
-                 center=(0.0, 0.0), rim: str = "flat") -> SolidMesh:
+                 center=(0.0, 0.0), rim: str = "flat", margin_cut: float = 0.0) -> SolidMesh:
     """Triangle mesh of the bell's axial cross-section (defaults as :func:`bell_3d`;
-    ``h`` defaults to R/32).  ``center`` is the centre of the margin chord.
+    ``h`` defaults to R/32; ``margin_cut`` > 0: the deeper bell cut below the ellipse's centre,
+    see :mod:`ibfsi.bodies.bell`).  ``center`` is the centre of the (outer) margin chord.
 
     The mesh's ``body_data`` (:class:`~ibfsi.bodies.geometry.BodyData`,
     ``kind = "bell_section"``), per element: ``theta`` = 0 on the +x half, pi on the -x half;
@@ -85,7 +86,7 @@ def bell_section(radius: float = DEFAULT_RADIUS, height: float | None = None,
     ``x -> 2 c_x - x``; ``n_layers``.
     """
     prof, h = resolve_profile(radius, height, apex_thickness, margin_thickness, muscle_fraction,
-                              h, 32, "bell_section", rim)
+                              h, 32, "bell_section", rim, margin_cut)
     center = np.asarray(center, dtype=float)
 
     L = _layers(prof.apex_thickness, h)

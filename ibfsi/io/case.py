@@ -245,6 +245,12 @@ def _check_axisymmetric(data: dict, err) -> None:
         if ext + reach > R:
             err("grid", "length", f"the wall r = {R:g} m lies inside the body or its kernel's reach "
                 f"(body to r = {ext:.4g} m, kernel half-width {reach:.3g} m): make grid.length[0] larger")
+        if entry.height is not None:   # z is periodic: the body must clear its own image
+            Lz, ht = g["length"][1], entry.height(_section_view("body", b))
+            if ht + 2 * reach > Lz:
+                err("grid", "length", f"L_z = {Lz:g} m does not clear the body ({ht:.4g} m tall) and its "
+                    f"kernel's reach above and below ({reach:.3g} m each): it meets its periodic image; "
+                    f"make grid.length[1] larger")
     if a["pattern"] != "none":   # (every body of revolution registered has fibres: the bell)
         if (a["tension"] is None) == (a["tension_ratio"] is None):
             err("activation", "tension", "give exactly one of tension (Pa) and tension_ratio (T/mu)")

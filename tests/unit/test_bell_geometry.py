@@ -342,3 +342,180 @@ def test_round_rim_keeps_the_envelope_and_rounds_the_corners():
     assert np.allclose(np.hypot(g.points[m, 0], g.points[m, 1]), R - a, atol=1e-12)
     with pytest.raises(ValueError, match="rim must be one of 'flat', 'round'"):
         BellProfile(rim="square")
+
+
+# --- a second, sourced shape: the Hoover & Miller (2015) ellipse bell (body.margin_cut) -------
+# The ellipse x = a cos(theta), y = b sin(theta), b / a = 1.5, cut at y = -b / 3 (IB2d,
+# Hoover_Jellyfish/Make_Jelly_Geometry.m), a uniform 3 mm wall (docs/axisymmetric/
+# hoover_miller_shape.md), muscles on the margin-side quarter of the arc.  Checked: margin_cut = 0
+# is the old profile to the bit (its formula restated here, and the HEAD mesh's counts and
+# volume); the margin radius a (1 - c^2)^(1/2) and apex height b (1 + c); the wall volume
+# against a dense polygon of the thick arc (the outer ellipse and its inward parallel curve,
+# parametrised by the ellipse angle only: no arc-length table) and the analytic routine against a
+# spherical shell segment's closed form; the muscle band = the margin-side quarter of the arc
+# (by quadrature of the arc length); the axisymmetric meridian on R >= 0, apex on the axis, its
+# revolved volume 2 pi sum A_e R_c against the 3D mesh's.
+
+HM_H, HM_C, HM_T = 1.5 * R, 1.0 / 3.0, 0.15 * R
+HM_CASE = "cases/bell_hoover_miller_axisymmetric.toml"
+
+
+@lru_cache(maxsize=None)
+def _hm_bell(n):
+    return bell_3d(R, HM_H, HM_T, HM_T, h=R / n, margin_cut=HM_C)
+
+
+def _hm_profile():
+    return BellProfile(R, HM_H, HM_T, HM_T, margin_cut=HM_C)
+
+
+def _thick_arc_volume(R_, H_, t, c, n=40001):
+    """pi oint rho^2 dz around the uniform wall's meridional region as a dense polygon: the outer
+    ellipse (R sin(phi), H (cos(phi) + c)), phi in [0, pi/2 + asin(c)], and its parallel curve
+    at depth t along the inward normal (exact for each straight segment)."""
+    phi = np.linspace(0.0, np.pi / 2 + np.arcsin(c), n)
+    outer = np.stack([R_ * np.sin(phi), H_ * (np.cos(phi) + c)], axis=1)
+    nrm = np.stack([H_ * np.sin(phi), R_ * np.cos(phi)], axis=1)
+    inner = outer - t * nrm / np.linalg.norm(nrm, axis=1, keepdims=True)
+    loop = np.concatenate([outer, inner[::-1], outer[:1]])          # closed: the axis segment last
+    loop[[0, -2, -1], 0] = 0.0                                      # apices exactly on the axis
+    r0, z0, r1, z1 = loop[:-1, 0], loop[:-1, 1], loop[1:, 0], loop[1:, 1]
+    return abs(np.pi * np.sum((z1 - z0) * (r0 * r0 + r0 * r1 + r1 * r1) / 3.0))
+
+
+def test_margin_cut_zero_is_the_old_profile_exactly():
+    prof = BellProfile()
+    assert prof == BellProfile(margin_cut=0.0) and prof.phi_margin == np.pi / 2
+    assert np.array_equal(prof._phi_table, np.linspace(0.0, np.pi / 2, 8193))
+    sig = np.linspace(0.0, 1.0, 257)
+    phi = prof.phi_of_sigma(sig)
+    for xi in (0.0, 0.3, 0.5, 1.0):
+        # the hemi-ellipsoid's wall point before margin_cut existed, restated
+        old = np.stack([R * np.sin(phi), H * np.cos(phi)], axis=1)
+        old = old - (xi * prof.thickness(sig))[:, None] * prof.normal(sig)
+        old[sig <= 0.0, 0] = 0.0
+        old[sig >= 1.0, 1] = 0.0
+        assert np.array_equal(prof.point(sig, xi), old)
+    g = _bell(8)                                  # the HEAD generator's mesh, before margin_cut
+    assert (g.n_nodes, g.n_elements) == (1395, 5208)
+    assert g.volume() == pytest.approx(5.327193573694573e-06, rel=1e-13, abs=0)
+    assert shell_volume_analytic(R) == pytest.approx(5.37006320459343e-06, rel=1e-13, abs=0)
+    assert shell_volume_analytic(R, margin_cut=0.0) == shell_volume_analytic(R)
+    assert meridional_area_analytic(R) == pytest.approx(9.001175852072825e-05, rel=1e-13, abs=0)
+
+
+def test_margin_cut_rejected_outside_0_1():
+    for c in (-0.1, 1.0):
+        with pytest.raises(ValueError, match="margin_cut"):
+            BellProfile(margin_cut=c)
+        with pytest.raises(ValueError, match="margin_cut"):
+            shell_volume_analytic(R, margin_cut=c)
+
+
+def test_hoover_miller_margin_radius_and_apex_height():
+    prof = _hm_profile()
+    assert prof.margin_radius == pytest.approx(R * np.sqrt(1 - HM_C**2), rel=1e-15)
+    assert prof.apex_height == pytest.approx(HM_H * (1 + HM_C), rel=1e-15)
+    p = prof.point([0.0, 1.0], 0.0)
+    assert np.allclose(p[0], [0.0, HM_H * (1 + HM_C)], rtol=0, atol=1e-15)
+    assert np.allclose(p[1], [R * np.sqrt(1 - HM_C**2), 0.0], rtol=0, atol=1e-15)
+    # the widest radius a lies above the margin, at the equator z = c H
+    outer = prof.point(np.linspace(0, 1, 20001), 0.0)
+    k = outer[:, 0].argmax()
+    assert outer[k, 0] == pytest.approx(R, rel=1e-7) and outer[k, 1] == pytest.approx(HM_C * HM_H, rel=1e-3)
+    # the end face: the normal segment, tilted atan(R c / (H (1 - c^2)^1/2)) = 13.3 deg
+    d = prof.point(1.0, 1.0)[0] - p[1]
+    assert np.hypot(*d) == pytest.approx(HM_T, rel=1e-12)
+    assert np.degrees(np.arctan2(d[1], -d[0])) == pytest.approx(
+        np.degrees(np.arctan(R * HM_C / (HM_H * np.sqrt(1 - HM_C**2)))), abs=1e-9)
+    g = _hm_bell(8)
+    z, rho = g.points[:, 2], np.hypot(g.points[:, 0], g.points[:, 1])
+    assert z.min() == 0.0 and z.max() == pytest.approx(HM_H * (1 + HM_C), rel=1e-14)
+    assert rho.max() <= R * (1 + 1e-12)
+    assert np.allclose(g.points[g.body_data.apex], [0, 0, HM_H * (1 + HM_C)], rtol=0, atol=1e-15)
+    mid = prof.point(1.0, 0.5)[0]
+    m = g.body_data.margin_nodes["index"]
+    assert np.allclose(np.hypot(g.points[m, 0], g.points[m, 1]), mid[0], rtol=0, atol=1e-15)
+    assert np.allclose(g.points[m, 2], mid[1], rtol=0, atol=1e-15) and mid[1] > 0
+
+
+def test_hoover_miller_wall_volume():
+    V_poly = _thick_arc_volume(R, HM_H, HM_T, HM_C)
+    V = shell_volume_analytic(R, HM_H, HM_T, HM_T, margin_cut=HM_C)
+    assert V == pytest.approx(V_poly, rel=1e-6)
+    for n in (8, 16):
+        assert _hm_bell(n).volume() == pytest.approx(V_poly, rel=0.02)
+        assert np.all(_hm_bell(n).volumes > 0)
+    assert abs(_hm_bell(16).volume() / V - 1) < abs(_hm_bell(8).volume() / V - 1) / 3
+    # the analytic route's cut, on a sphere: the shell segment (2 pi / 3)(R^3 - (R - t)^3)(1 + c)
+    t = 0.2 * R
+    assert shell_volume_analytic(R, R, t, t, margin_cut=0.5) == pytest.approx(
+        2 / 3 * np.pi * (R**3 - (R - t) ** 3) * 1.5, rel=1e-10)
+    assert _thick_arc_volume(R, R, t, 0.5) == pytest.approx(
+        2 / 3 * np.pi * (R**3 - (R - t) ** 3) * 1.5, rel=1e-6)
+    A = 2 * meridional_area_analytic(R, HM_H, HM_T, HM_T, margin_cut=HM_C)
+    assert bell_section(R, HM_H, HM_T, HM_T, h=R / 32, margin_cut=HM_C).volume() == pytest.approx(A, rel=0.02)
+
+
+def test_hoover_miller_muscle_is_the_margin_side_quarter_of_the_arc():
+    from scipy.integrate import quad
+
+    prof = _hm_profile()
+    speed = lambda p: np.hypot(R * np.cos(p), HM_H * np.sin(p))
+    phi_m = np.pi / 2 + np.arcsin(HM_C)
+    S = quad(speed, 0.0, phi_m, epsabs=0, epsrel=1e-13)[0]
+    assert prof.arc_length == pytest.approx(S, rel=1e-7)
+    phi_top = float(prof.phi_of_sigma(1 - F))               # the band's top edge
+    assert quad(speed, phi_top, phi_m, epsabs=0, epsrel=1e-13)[0] == pytest.approx(S / 4, rel=1e-6)
+    g = _hm_bell(16)
+    b = g.body_data
+    sig, xi = b.element_data["sigma"], b.element_data["xi"]
+    assert np.array_equal(b.muscle, (sig >= 1 - F - 1e-9) & (xi >= 0.5 - 1e-9))
+    Vm = shell_volume_analytic(R, HM_H, HM_T, HM_T, sigma_range=(1 - F, 1.0), xi_range=(0.5, 1.0),
+                               margin_cut=HM_C)
+    assert g.volumes[b.muscle].sum() == pytest.approx(Vm, rel=0.02)
+    c = g.centroids()[b.muscle]
+    z_top = prof.point(1 - F, 0.0)[0, 1]
+    assert c[:, 2].max() < z_top and c[:, 2].min() > 0
+    s = bell_section(R, HM_H, HM_T, HM_T, h=R / 32, margin_cut=HM_C)
+    u = s.body_data.arc_fraction[s.body_data.muscle]
+    assert np.all((u <= F / 2 + 1e-9) | (u >= 1 - F / 2 - 1e-9))
+    assert s.body_data.muscle[s.centroids()[:, 0] > 0].sum() == s.body_data.muscle[s.centroids()[:, 0] < 0].sum() > 0
+
+
+@pytest.fixture(scope="module")
+def hm_meridian():
+    """The case file's bell (radius 0.02, height 0.03, margin_cut 1/3, 3 mm wall) as
+    grid.geometry = "axisymmetric" builds it (bell_meridian), at h = R/32, margin plane at z = 0."""
+    from pathlib import Path
+
+    from ibfsi.bodies.bell_shapes import bell_meridian
+    from ibfsi.io.case import load_case
+
+    case = load_case(Path(__file__).resolve().parents[2] / HM_CASE)
+    b = case.body
+    assert (b.radius, b.height, b.margin_cut, b.apex_thickness, b.margin_thickness, b.muscle_fraction) \
+        == pytest.approx((R, HM_H, HM_C, HM_T, HM_T, F), rel=1e-15)
+    return bell_meridian(b, (0.0, 0.0), R / 32)
+
+
+def test_hoover_miller_meridian_on_the_half_plane(hm_meridian):
+    m = hm_meridian
+    assert m.points[:, 0].min() == 0.0 and np.all(m.points[:, 0] >= 0.0)
+    apex = m.points[m.body_data.apex]
+    assert apex[0] == 0.0 and apex[1] == pytest.approx(HM_H * (1 + HM_C), rel=1e-14)
+    assert m.points[:, 1].min() == pytest.approx(0.0, abs=1e-15)
+    assert m.points[:, 0].max() <= R * (1 + 1e-12)
+    assert np.all(m.volumes > 0) and m.body_data.muscle.any()
+
+
+def test_hoover_miller_meridian_revolved_volume_matches_3d(hm_meridian):
+    m = hm_meridian
+    Rc = m.points[m.cells, 0].mean(axis=1)
+    V_rev = 2 * np.pi * np.sum(m.volumes * Rc)
+    assert V_rev == pytest.approx(_hm_bell(16).volume(), rel=0.02)
+    assert V_rev == pytest.approx(shell_volume_analytic(R, HM_H, HM_T, HM_T, margin_cut=HM_C), rel=0.005)
+    # the muscle band likewise
+    Vm = 2 * np.pi * np.sum((m.volumes * Rc)[m.body_data.muscle])
+    g = _hm_bell(16)
+    assert Vm == pytest.approx(g.volumes[g.body_data.muscle].sum(), rel=0.02)
