@@ -1,0 +1,128 @@
+# The documentation site: `pip install -e ".[docs]" && mkdocs build --strict` (into build/site/).
+site_name: ibfsi
+site_description: Immersed-boundary / finite-element fluid-structure interaction of soft swimmers (Python + Taichi)
+docs_dir: docs
+site_dir: build/site          # build/ is git-ignored
+strict: false                 # CI and the README pass --strict
+
+exclude_docs: |
+  /_hooks/
+
+hooks:
+  - docs/_hooks/schema.py     # reference/schema.md: the output of `ibfsi schema`
+
+validation:
+  nav:
+    omitted_files: warn       # a page missing from the nav fails --strict
+    not_found: warn
+    absolute_links: warn
+  links:
+    not_found: warn
+    absolute_links: warn
+    unrecognized_links: warn
+    anchors: warn
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - search.highlight
+    - content.code.copy
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: null
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            heading_level: 3
+            members_order: source
+            filters: ["!^_"]
+            show_if_no_docstring: false
+            show_signature_annotations: true
+            separate_signature: true
+
+nav:
+  - Home: index.md
+  - Getting started: getting_started.md
+  - Guide:
+      - Running cases: guide/running.md
+      - Case files: guide/case_files.md
+      - Python API: guide/python_api.md
+      - Sweeps and convergence studies: guide/sweeps.md
+      - Reproducing the paper: guide/reproducing_the_paper.md
+  - Studies:
+      - Wave speeds (Table 1): studies/wave_speed.md
+      - Ring resonance: studies/ring_resonance.md
+      - Swimming (issue 21): studies/swimming.md
+      - Turning: studies/turning.md
+      - The previous stroke: studies/previous_stroke.md
+      - The swim factor study:
+          - Overview: swim_factors/README.md
+          - Criteria: swim_factors/criteria.md
+          - Factor table: swim_factors/factors.md
+          - The text-read pulse: swim_factors/pulse_text.md
+          - The rounded rim: swim_factors/rim.md
+          - The 2D section: swim_factors/section_2d/factors.md
+      - Nodes one cell apart:
+          - Overview: solid_spacing/README.md
+          - Criteria: solid_spacing/criteria.md
+          - Results: solid_spacing/results.md
+      - Viscoelastic mesoglea:
+          - Overview: viscoelastic/README.md
+          - Criteria: viscoelastic/criteria.md
+          - Table: viscoelastic/viscoelastic.md
+      - The axisymmetric mode:
+          - Status: axisymmetric/README.md
+          - Report (in progress): axisymmetric/report.md
+          - Criteria: axisymmetric/criteria.md
+          - Swim convergence: axisymmetric/swim_converge_axisymmetric.md
+          - The wall and the period: axisymmetric/swim_wall_axisymmetric.md
+          - Squeeze and release: axisymmetric/squeeze_release.md
+          - The Hoover & Miller bell: axisymmetric/hoover_miller_shape.md
+      - Reports and tables:
+          - Wave speeds: figures/wave_speed/report.md
+          - Ring resonance 2D: figures/ring_resonance_2d/report.md
+          - Turning 3D, text pulse: figures/turning_3d_text/report.md
+          - Turning 3D, earlier pulse, one-cell mesh: figures/turning_3d_1cell/report.md
+          - Turning 3D, one-cell mesh, 100 Pa table: figures/turning_3d_1cell/table_mu_ref.md
+          - Turning 3D, one-cell mesh, 25 Pa table: figures/turning_3d_1cell/table_mu_soft.md
+          - Turning 3D, one-cell mesh, 400 Pa table: figures/turning_3d_1cell/table_mu_stiff.md
+          - Turning 3D, earlier pulse, half-cell mesh: figures/turning_3d_pulse/report.md
+          - Turning 3D, half-cell mesh, 100 Pa table: figures/turning_3d_pulse/table_mu_ref.md
+          - Turning 3D, half-cell mesh, 25 Pa table: figures/turning_3d_pulse/table_mu_soft.md
+          - Turning 3D, previous stroke: figures/turning_3d/report.md
+          - Convergence 3D, turn table: figures/convergence_3d/turn_table.md
+          - Convergence 3D, grid: figures/convergence_3d/convergence_tau0.2.md
+          - Convergence 3D, dt: figures/convergence_3d/convergence_dt_tau0.2.md
+          - Convergence 2D section: figures/convergence_3d/convergence_bell_turn_2d.md
+          - bell_swim_3d, three cycles: figures/bell_swim_3d_1cell/three_cycles.md
+          - Archive (f9cb2e4): figures/archive_f9cb2e4/README.md
+          - Archive, turning 2D: figures/archive_f9cb2e4/turning_2d/report.md
+          - Archive, multi-cycle 2D: figures/archive_f9cb2e4/multi_cycle_2d/report.md
+  - Validation:
+      - What the tests check: validation.md
+      - Structures: structures/overview.md
+      - Structures report: structures/README.md
+      - Marker spacing criteria: structures/marker_criteria.md
+      - Reliability: reliability.md
+      - Performance: performance.md
+  - Reference:
+      - Case-file reference: reference/schema.md
+      - API reference: reference/api.md
+      - Code layout: reference/layout.md
