@@ -6,6 +6,8 @@
     r.diagnostics["t"], r.diagnostics["margin_outside_pct"]   # diagnostics.csv as arrays
     r.case["grid"]["cells"]                # the resolved case
     r.mesh(-1)                             # the last solid mesh (meshio.Mesh)
+    ds = r.fields()                        # the fluid fields (output.fields_every): a lazy xarray Dataset
+    ds.vorticity.isel(time=-1)             # (dims time, y, x; units 1/s): read when indexed
     r.figures()                            # quick-look PNGs (drawn if missing)
     r2 = ibfsi.load("runs/ring")           # a finished run
     s = ibfsi.sweep("cases/sweeps/ring_resonance_2d.toml", out="runs/rr", workers=2)
@@ -63,6 +65,15 @@ class Run:
             raise FileNotFoundError(f"{self.path}: no mesh series (set output.mesh_every > 0)")
         return meshio.read(files[i])
 
+    def fields(self):
+        """The fluid fields (``output.fields_every``) as one xarray Dataset over ``time``: the
+        velocity, the vorticity and the pressure at the cell centres, with their coordinates and
+        units (:mod:`ibfsi.io.fields`).  Lazy: a frame's values are read from its file when they
+        are indexed (``.values``, ``.load()``), no dask needed."""
+        from .io.fields import open_fields
+
+        return open_fields(self.path)
+
     def figures(self) -> list[Path]:
         figs = sorted((self.path / "figures").glob("*.png"))
         if not figs:
@@ -118,6 +129,8 @@ def run(case: str | Path | dict, out=None, overrides: dict[str, Any] | None = No
 
 
 def load(run_dir) -> Run:
+    """A run directory as a :class:`Run`: ``load(d).summary``, ``.diagnostics``, ``.mesh(i)``,
+    ``.fields()`` (the fluid fields as a lazy xarray Dataset)."""
     return Run(run_dir)
 
 

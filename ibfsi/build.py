@@ -27,6 +27,7 @@ from .bodies.body import ImmersedBody
 from .catalog import BODY_SHAPES, INITIAL_FIELDS, PROBES
 from .grid import Grid, default_mesh_spacing
 from .probe import ALWAYS, OF_SHAPE, WITH_BODY, Probe
+from .schedules import uniform_step  # noqa: F401  (re-exported: build.uniform_step)
 from .solid.laws import MATERIAL_LAWS, shear_modulus
 from .solid.mesh import SolidMesh
 
@@ -105,9 +106,9 @@ def build_body(case, grid) -> ImmersedBody:
     x0 = None
     if b.initial_stretch is not None:
         c = mesh.points.mean(axis=0) if b.center is None else np.asarray(b.center)
-        x0 = c + (mesh.points - c) * np.asarray(b.initial_stretch)
         if grid.axisymmetric:   # about the centre on the axis: r scaled, the axis kept
             c = body_center(case)
+        x0 = c + (mesh.points - c) * np.asarray(b.initial_stretch)
     material = MATERIAL_LAWS[case.material.law].material(case.material)
     return ImmersedBody(mesh, material, grid, activation=build_activation(case),
                         x0=x0, kernel=b.kernel, transfer=transfer_mode(case, grid),
@@ -125,15 +126,6 @@ def initial_velocity(case, grid) -> np.ndarray:
         from .errors import CaseError
 
         raise CaseError([f"{case.source}: [fluid] initial_file: {e}"]) from None
-
-
-def uniform_step(case) -> tuple[int, float]:
-    """(steps, dt_used): the uniform step that lands exactly on t_end, dt_used <= time.dt."""
-    import math
-
-    t = case.time
-    n = max(1, math.ceil(t.t_end / t.dt - 1e-9))
-    return n, t.t_end / n
 
 
 def build_structure_coupling(case, fluid, grid):

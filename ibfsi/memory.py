@@ -16,6 +16,10 @@ in units of one real field of the grid, ``N = prod(cells)`` values of ``r`` byte
   without a body the zero force field (d);
 * at output times, the turn-plane vorticity: cell-centred velocity (d) and the
   differences that form it (4 in 3D, 2 in 2D), freed after the output;
+* with ``output.fields_every > 0``, at the fields' times (:mod:`ibfsi.io.fields`): the
+  cell-centred velocity (d) and vorticity (1, 3 in 3D) in float64, the differences that form
+  it (3, float64), and one array being written in the storage precision (3 components),
+  freed after the output;
 * the immersed body: per node positions, reference positions, velocity, force,
   midpoint position and velocity, interpolation scratch (7 d reals); per element
   the shape-function gradients ((d+1) d), deformation gradient and stress (2 d^2),
@@ -30,6 +34,12 @@ in units of one real field of the grid, ``N = prod(cells)`` values of ``r`` byte
 * the process itself before the first array: Python, NumPy, SciPy, Taichi and its
   LLVM runtime (``PROCESS_BASELINE``), plus the rerun SDK when the run records
   (``RERUN_SDK``); both measured by ``benchmarks/memory.py``.
+
+``disk_estimate(case)`` is the disk the fluid fields take (``output.fields_every``): the bytes of
+one frame file (its arrays in ``output.fields_precision`` and the file's own overhead), the
+number of frames (the schedule's, with the first and the last step), the grid file written once,
+and ``checkpoint.npz`` (the fluid state, rewritten in place); ``ibfsi run`` prints it before the
+run (:mod:`ibfsi.preflight`) and warns when it exceeds the free space of the run directory.
 
 ``check(case)`` refuses a run whose estimate exceeds the memory the machine has
 available (``MemAvailable`` of /proc/meminfo) or ``backend.memory_limit_gb``, with
@@ -151,11 +161,75 @@ def estimate(case) -> dict:
         parts["transfer doubled grid"] = 2 * d * 2 * n * r
     else:
         parts["stencil ghost copies"] = padded_fields(d) * n_pad * r   # Taichi fields of the default precision
+    if case.output.fields_every:
+        s = 4 if case.output.fields_precision == "f32" else 8
+        nv = 3 if d == 3 else 1
+        parts["fields output"] = (d + nv + 3) * n * 8 + 3 * n * s
     parts["solid"] = solid_bytes(case, r)
     parts["structure"] = structure_bytes(case)
     parts["process baseline"] = PROCESS_BASELINE + (RERUN_SDK if case.output.rerun else 0.0)
     parts["total"] = sum(parts.values())
     return parts
+
+
+def disk_estimate(case) -> dict:
+    """The disk of the fluid fields (module doc): ``frames``, ``per_frame``, ``fields`` (all the
+    frames), ``grid`` (``fields/grid.h5``), ``checkpoint`` and ``total``, in bytes; no frames and
+    no grid file when ``output.fields_every`` is 0."""
+    from . import schedules as sched
+    from .io.fields import Layout
+
+    out, g = case.output, case.grid
+    r = 4 if case.backend.precision == "f32" else 8
+    n_cells = math.prod(g.cells)
+    d = len(g.cells)
+    ckpt = (2 * d + 1) * n_cells * r
+    if not out.fields_every:
+        return {"frames": 0, "per_frame": 0, "fields": 0, "grid": 0, "checkpoint": ckpt, "total": ckpt}
+    lay = Layout(("r", "z") if g.geometry == "axisymmetric" else ("x", "y", "z")[:d], tuple(g.cells),
+                 tuple(L / n for L, n in zip(g.length, g.cells)), g.geometry == "axisymmetric")
+    n, dt = sched.uniform_step(case)
+    frames = len(sched.due_steps(sched.interval(out.fields_every, dt), n, dt))
+    per = lay.frame_bytes(4 if out.fields_precision == "f32" else 8)
+    grid = lay.grid_bytes()
+    return {"frames": frames, "per_frame": per, "fields": frames * per, "grid": grid,
+            "checkpoint": ckpt, "total": frames * per + grid + ckpt}
+
+
+def _size(b: float) -> str:
+    for unit, f in (("GB", GB), ("MB", 1024 ** 2), ("kB", 1024)):
+        if b >= f:
+            return f"{b / f:.3g} {unit}"
+    return f"{b:.0f} B"
+
+
+def disk_note(case, out_dir=None) -> list[str]:
+    """What ``ibfsi run`` prints before a run that writes the fluid fields: the frames, their
+    size and the total (:func:`disk_estimate`), and a warning when that exceeds the free space
+    where the run directory is (``out_dir``; its nearest existing parent)."""
+    est = disk_estimate(case)
+    if not est["frames"]:
+        return []
+    o = case.output
+    lines = [f"ibfsi: fluid fields: {est['frames']} frames of {_size(est['per_frame'])} "
+             f"({o.fields_precision}, every {o.fields_every:g} s) = {_size(est['fields'])}, "
+             f"with the grid and the checkpoint {_size(est['total'])} on disk"]
+    if out_dir is not None:
+        import shutil
+
+        p = Path(out_dir).resolve()
+        while not p.exists() and p != p.parent:
+            p = p.parent
+        try:
+            free = shutil.disk_usage(p).free
+        except OSError:
+            free = None
+        if free is not None and est["total"] > free:
+            lines.append(f"ibfsi: warning: [output] fields_every: the run's fields need about "
+                         f"{_size(est['total'])} but {p} has {_size(free)} free; a run that fills the "
+                         f"disk stops as failed (its last checkpoint intact): raise fields_every, use "
+                         f"fields_precision = 'f32', or free space")
+    return lines
 
 
 def available_bytes() -> float | None:

@@ -10,6 +10,9 @@ circulations, the snapshot and the recording's image is formed once.
   without a body) along the fixed horizontal direction ``e_p`` (the pacemaker's, x by
   default); ``(omega, S, V, dA)``.
 * ``centroid``: that origin.
+* ``cell_velocity`` and ``vorticity`` (:mod:`ibfsi.fluid.vorticity`): the velocity averaged to
+  the cell centres (d, N...) and the vorticity there (2D and axisymmetric: a scalar field, 3D:
+  the vector), float64, for the fluid fields (``output.fields_every``, :mod:`ibfsi.io.fields`).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .fluid.vorticity import plane_vorticity
+from .fluid.vorticity import cell_centred_velocity, cell_vorticity, plane_vorticity
 
 
 class OutputFields:
@@ -44,3 +47,12 @@ class OutputFields:
     @cached_property
     def turn_plane(self):
         return plane_vorticity(self.model.state.u, self.model.grid, self.centroid, self.e_p)
+
+    @cached_property
+    def cell_velocity(self) -> np.ndarray:
+        return cell_centred_velocity(self.model.state.u, self.model.grid)
+
+    @cached_property
+    def vorticity(self) -> np.ndarray:
+        g = self.model.grid
+        return cell_vorticity(self.model.state.u, g, None if g.axisymmetric else self.cell_velocity)

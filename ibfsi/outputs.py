@@ -1,7 +1,8 @@
 """Output writers and callbacks: what a run writes and checks, each on its own schedule.
 
-An :class:`Output` has a ``schedule`` (:mod:`ibfsi.schedules`), ``open(sim)`` (once, before the
-first step or after a resume), ``write(sim, fields)`` (when due; ``fields`` are the derived
+An :class:`Output` has a ``schedule`` (:mod:`ibfsi.schedules`), ``needs`` (``"pressure"``: the
+step that ends at one of its times solves for the pressure, as for a probe, :mod:`ibfsi.probe`),
+``open(sim)`` (once, before the first step or after a resume), ``write(sim, fields)`` (when due; ``fields`` are the derived
 fields of that time, :class:`ibfsi.output_fields.OutputFields`, formed once for every writer
 due then) and ``close(sim, status)`` (at the end; ``status`` ``"failed"`` means a write failed,
 so a writer whose own file may be the cause abandons it).  A :class:`Callback` runs after every
@@ -15,6 +16,8 @@ diagnostics writer has just added):
 * :class:`Diagnostics`: one row per output time into ``sim.rows`` (each probe's ``row``),
   ``diagnostics.csv`` rewritten every 50 rows (and at checkpoints and the end);
 * :class:`MeshSeriesWriter`: the solid's VTU series and ParaView ``.pvd`` (``output.mesh_every``);
+* :class:`FieldsWriter`: the fluid's velocity, vorticity and pressure, ``fields/`` (NetCDF4 frames
+  and an XDMF index, :mod:`ibfsi.io.fields`; ``output.fields_every``, only when it is > 0);
 * :class:`Snapshots`: ``snapshots/snap_*.npz`` at seven evenly spaced steps (the quick look);
 * :class:`Rerun`: ``recording.rrd`` frames (``output.rerun``);
 * :class:`Checkpoint`: ``checkpoint.npz`` (``output.checkpoint_every`` in simulated time or
@@ -31,6 +34,7 @@ import sys
 
 from . import schedules as sched
 from .io import output
+from .probe import PRESSURE
 
 
 class Output:
@@ -38,6 +42,7 @@ class Output:
 
     name = "output"
     forced = True          # written at the first and last step whatever the schedule says
+    needs: frozenset = frozenset()   # {"pressure"}: the steps that end at its times solve for p
 
     def __init__(self, schedule):
         self.schedule = schedule
@@ -95,6 +100,40 @@ class MeshSeriesWriter(Output):
 
     def entries(self) -> list:
         return self.series.entries if self.series else []
+
+
+class FieldsWriter(Output):
+    """The fluid fields at the cell centres on ``output.fields_every`` (:mod:`ibfsi.io.fields`):
+    frames named by their step, so a resumed run drops the frames after its checkpoint and
+    writes them again, neither duplicated nor lost."""
+
+    name = "fields"
+    needs = frozenset({PRESSURE})
+
+    def __init__(self, schedule, precision: str = "f64"):
+        super().__init__(schedule)
+        self.precision = precision
+        self.series = None
+
+    def open(self, sim):
+        from .io.fields import DIR, FieldSeries
+        from .version import __version__
+
+        if self.schedule:
+            c = sim.case
+            self.series = FieldSeries(sim.out / DIR, sim.model.grid, self.precision,
+                                      keep_through=sim.model.steps if sim.resume else None,
+                                      attrs={"source": f"ibfsi {__version__}", "case": c.case.name,
+                                             "dt": sim.dt, "density": c.fluid.density,
+                                             "viscosity": c.fluid.viscosity})
+
+    def due(self, sim, k, t, force):
+        return self.series is not None and super().due(sim, k, t, force)
+
+    def write(self, sim, fields):
+        m = sim.model
+        self.series.write(m.t, m.steps, fields.cell_velocity, fields.vorticity,
+                          None if m.steps == 0 else m.state.p)   # p: solved from the first step on
 
 
 class Snapshots(Output):
@@ -230,6 +269,8 @@ def default_outputs(case, dt: float, n_steps: int) -> list[Output]:
     writers = [
         Diagnostics(sched.interval(out.diagnostics_every, dt, sched.IterationInterval(max(1, n // 200)))),
         MeshSeriesWriter(sched.interval(out.mesh_every, dt)),
+        *([FieldsWriter(sched.interval(out.fields_every, dt), out.fields_precision)]
+          if out.fields_every else []),
         Snapshots(sched.AtSteps(int(round(k * n / (N_SNAPSHOTS - 1))) for k in range(N_SNAPSHOTS))),
     ]
     if out.rerun:

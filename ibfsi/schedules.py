@@ -100,6 +100,32 @@ class AtSteps(Schedule):
         return bool(self.steps)
 
 
+def uniform_step(case) -> tuple[int, float]:
+    """(steps, dt_used): the uniform step that lands exactly on t_end, dt_used <= time.dt
+    (``ibfsi.build.uniform_step``; here, free of imports, for the estimates made before a run)."""
+    t = case.time
+    n = max(1, math.ceil(t.t_end / t.dt - 1e-9))
+    return n, t.t_end / n
+
+
+def due_steps(schedule: Schedule, n_steps: int, dt: float, forced: bool = True) -> list[int]:
+    """The steps at which a writer on ``schedule`` writes in a run of ``n_steps`` steps: step 0
+    and the last step when ``forced`` (:class:`ibfsi.outputs.Output`), and every step in
+    between that the schedule says is due (a :class:`TimeInterval` counted in closed form)."""
+    if not schedule:
+        return []
+    if isinstance(schedule, TimeInterval):
+        import numpy as np
+
+        k = np.arange(n_steps + 1)
+        marks = np.floor((k * schedule.dt + 1e-9 * schedule.dt) / schedule.interval)
+        inner = (np.nonzero(np.diff(marks) > 0)[0] + 1).tolist()
+    else:
+        inner = [k for k in range(1, n_steps + 1) if schedule.due(k, k * dt)]   # (not a wall-time one)
+    steps = set(inner) | ({0, n_steps} if forced else set())
+    return sorted(steps)
+
+
 def interval(seconds: float | None, dt: float, default: Schedule | None = None) -> Schedule:
     """The schedule of an ``output.*_every`` key: None -> ``default`` (or never), 0 -> never,
     else a :class:`TimeInterval`."""

@@ -8,6 +8,8 @@
     summary.json      status ("completed" | "diverged" | "interrupted" | "running"), metrics
     checkpoint.npz    complete state (fluid, solid, clock, probes, diagnostics so far)
     mesh/body.pvd     solid mesh series (VTU files), when output.mesh_every > 0
+    fields/fields.xmf fluid velocity, vorticity and pressure (NetCDF4 frames, an XDMF index), when
+                      output.fields_every > 0 (ibfsi.io.fields; ibfsi.load(run).fields() in xarray)
     recording.rrd     rerun recording (output.rerun, on by default; ``rerun recording.rrd``)
     snapshots/        plane vorticity and the body at seven evenly spaced times
     figures/          quick-look figures (``ibfsi.io.quicklook``), also ``ibfsi plot RUN``
@@ -70,7 +72,7 @@ class Simulation:
         self.resume = resume
         from .preflight import check as preflight
 
-        for w in preflight(case):   # before the run directory is touched or anything allocated
+        for w in preflight(case, self.out):   # before the run directory is touched or anything allocated
             print(w, file=sys.stderr)
         self._check_run_dir(overwrite)
         try:
@@ -249,12 +251,15 @@ class Simulation:
         early = [c for c in self.callbacks if not c.after_outputs]
         late = [c for c in self.callbacks if c.after_outputs]
         diagnostics = self.output("diagnostics")
+        # writers that need the pressure at their times (the fluid fields): their steps solve it
+        p_outputs = [o for o in self.outputs if PRESSURE in getattr(o, "needs", ())]
         first = True   # this process's first step: mostly the kernels' compile
         while self.model.steps < self.n_steps:
             k = self.model.steps + 1
             self.model.step(self.dt, want_pressure=k == self.n_steps or (
                 self.need_pressure and diagnostics is not None
-                and diagnostics.schedule.due(k, k * self.dt)))
+                and diagnostics.schedule.due(k, k * self.dt))
+                or any(o.due(self, k, k * self.dt, False) for o in p_outputs))
             for p, when in self.sampling:
                 if when.due(k, self.model.t):
                     p.sample(self.model)

@@ -22,19 +22,56 @@ def ddx(f, axis, h):
     return (np.roll(f, -1, axis=axis) - np.roll(f, 1, axis=axis)) / (2 * h)
 
 
+def cell_centred_velocity(u: np.ndarray, grid) -> np.ndarray:
+    """The face velocities (d, N...) averaged to the cell centres, float64.  Cartesian: periodic
+    (``cell_velocity``); axisymmetric: u_r between the faces r_i and r_{i+1}, with u_r = 0 on the
+    wall face r = R (not stored), u_z periodic in z."""
+    u = np.asarray(u, dtype=np.float64)
+    if not getattr(grid, "axisymmetric", False):
+        return cell_velocity(u)
+    ur_next = np.zeros_like(u[0])
+    ur_next[:-1] = u[0, 1:]
+    return np.stack([0.5 * (u[0] + ur_next), 0.5 * (u[1] + np.roll(u[1], -1, axis=1))])
+
+
+def axisymmetric_centre_vorticity(u: np.ndarray, grid) -> np.ndarray:
+    """``omega_theta = du_r/dz - du_z/dr`` at the cell centres (N_r, N_z): the edge values
+    (``azimuthal_vorticity``, 0 on the axis row) averaged over each cell's four edges; the wall
+    row r = R is taken as 0, the free-slip wall's value (a no-slip wall's vorticity there is not
+    formed, so the outermost cells read half their wall-side edges as 0)."""
+    from ..bodies.axisymmetric_probes import azimuthal_vorticity
+
+    nr, nz = grid.cells
+    edges = np.zeros((nr + 1, nz))
+    edges[:nr] = azimuthal_vorticity(np.asarray(u, dtype=np.float64), grid)   # the wall row: 0
+    quad = edges + np.roll(edges, -1, axis=1)
+    return 0.25 * (quad[:-1] + quad[1:])
+
+
+def cell_vorticity(u: np.ndarray, grid, U: np.ndarray | None = None) -> np.ndarray:
+    """The vorticity at the cell centres, float64: 2D ``omega_z = dv/dx - du/dy`` (N1, N2); 3D the
+    vector ``(omega_x, omega_y, omega_z)`` (3, N1, N2, N3); axisymmetric ``omega_theta`` (N_r, N_z)
+    (:func:`axisymmetric_centre_vorticity`).  Cartesian: central differences of the cell-centred
+    velocity ``U`` (given, or formed here), as :func:`plane_vorticity`."""
+    if getattr(grid, "axisymmetric", False):
+        return axisymmetric_centre_vorticity(u, grid)
+    h = grid.h
+    U = cell_velocity(np.asarray(u, dtype=np.float64)) if U is None else U
+    if grid.dim == 2:
+        return ddx(U[1], 0, h[0]) - ddx(U[0], 1, h[1])
+    return np.stack([ddx(U[2], 1, h[1]) - ddx(U[1], 2, h[2]),
+                     ddx(U[0], 2, h[2]) - ddx(U[2], 0, h[0]),
+                     ddx(U[1], 0, h[0]) - ddx(U[0], 1, h[1])])
+
+
 def _meridional_plane_vorticity(u: np.ndarray, grid, origin):
     """The axisymmetric grid's plane through the axis, both halves: ``omega_theta = du_r/dz -
     du_z/dr`` on the edges (r_i, z_j), averaged to the cell centres, drawn at ``s = +r`` as the
     plane's ``omega_n = -omega_theta`` and mirrored at ``s = -r`` as ``+omega_theta`` (the same
     ring seen on both sides of the axis); ``S`` from the axis, ``V`` from ``origin``'s height."""
-    from ..bodies.axisymmetric_probes import azimuthal_vorticity
-
     nr, nz = grid.cells
     hr, hz = grid.h
-    edges = np.zeros((nr + 1, nz))
-    edges[:nr] = azimuthal_vorticity(u, grid)          # the wall row r = R: 0 (free slip)
-    quad = edges + np.roll(edges, -1, axis=1)
-    om_c = 0.25 * (quad[:-1] + quad[1:])
+    om_c = axisymmetric_centre_vorticity(u, grid)      # the wall row r = R: 0 (free slip)
     rc = (np.arange(nr) + 0.5) * hr
     s = np.concatenate([-rc[::-1], rc])
     om = np.concatenate([om_c[::-1], -om_c], axis=0)

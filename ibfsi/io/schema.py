@@ -68,6 +68,12 @@ BASE: dict[str, dict[str, Key]] = {
         "mesh_every": Key("float", 0.0, "interval of solid mesh VTU files (0 = off)", unit="s", min=0),
         "checkpoint_every": Key("float", 0.0, "interval of checkpoints in simulated time (0 = only at the end)", unit="s", min=0),
         "checkpoint_wall_every": Key("float", 0.0, "interval of checkpoints in wall-clock time (0 = off), e.g. 1800 on a batch system", unit="s", min=0),
+        "fields_every": Key("float", 0.0, "interval of the fluid fields (velocity, vorticity, pressure at "
+                            "the cell centres) in fields/: one NetCDF4 file per frame and the XDMF index "
+                            "fields/fields.xmf (ParaView, VisIt; ibfsi.load(run).fields() in xarray); 0 = off",
+                            unit="s", min=0),
+        "fields_precision": Key("str", "f64", "storage precision of the fluid fields (f32 halves the files)",
+                                choices=("f64", "f32")),
         "rerun": Key("bool", True, "write a rerun recording (recording.rrd; open with: rerun recording.rrd)"),
         "rerun_every": Key("float", None, "interval of rerun frames (default: mesh_every, else t_end/100)", unit="s", gt=0),
         "progress": Key("bool", True, "show a progress bar"),
