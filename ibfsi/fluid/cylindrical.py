@@ -29,7 +29,10 @@ the fluid step (navier_stokes.py)
 becomes, for each z-wavenumber, one real banded system in r: unknowns ordered
 ``(u_r[i], p_i, w_i)`` per radius, bandwidth 3 + 3.  It is factored once per
 ``(rho/dt, mu)`` (LAPACK dgbtrf, partial pivoting) and solved for the real and imaginary
-parts of s (dgbtrs).  So the discrete divergence of the new velocity is zero to round-off,
+parts of s: LAPACK's dgbtrs algorithm (the row interchanges and unit-lower multipliers of the
+factor, then the banded upper-triangular back substitution), written as one Taichi kernel
+parallel over the wavenumbers (``banded_solve``; ``stokes_solve_lapack`` calls dgbtrs per
+wavenumber and is the reference it is tested against).  So the discrete divergence of the new velocity is zero to round-off,
 as in the Cartesian solver.  At ``k = 0`` the pressure is fixed by ``p_{N_r - 1} = 0`` in
 place of that cell's continuity equation, which the others imply: the r-weighted sum of the
 continuity rows telescopes to ``r_{N_r} u_r[N_r] - r_0 u_r[0] = 0``.
@@ -37,7 +40,7 @@ continuity rows telescopes to ``r_{N_r} u_r[N_r] - r_0 u_r[0] = 0``.
 The Leray projection is the same solve with ``rho/dt = 1, mu = 0``.
 """
 
-from __future__ import annotations
+# (no "from __future__ import annotations": Taichi reads the kernel annotations as objects)
 
 import numpy as np
 import scipy.fft
@@ -45,8 +48,41 @@ from scipy.linalg import lapack
 
 from .. import backend
 from ..grid import Grid
+from ..kernel_lib import ti
 
 KL = KU = 3   # the band: (u_r, p, w) per radius, neighbours one radius (3 unknowns) away
+
+
+@ti.kernel
+def banded_solve(lu: ti.types.ndarray(), piv: ti.types.ndarray(), b: ti.types.ndarray(),
+                 kl: ti.template(), ku: ti.template()):
+    """In place on ``b`` (n_k, n, 2): ``A_k x = b_k`` for every k from the dgbtrf factors ``lu``
+    stored column by column, ``lu[k, j, :]`` = column j of LAPACK's band (n_k, n, 2 kl + ku + 1),
+    and 0-based pivots ``piv`` (n_k, n): LAPACK dgbtrs, no transpose."""
+    kd = kl + ku
+    for k in range(b.shape[0]):           # parallel over the wavenumbers, serial within one
+        n = b.shape[1]
+        for j in range(n - 1):
+            lm = ti.min(kl, n - j - 1)
+            l = piv[k, j]
+            if l != j:
+                for c in ti.static(range(2)):
+                    tmp = b[k, l, c]
+                    b[k, l, c] = b[k, j, c]
+                    b[k, j, c] = tmp
+            for i in range(1, lm + 1):
+                m = lu[k, j, kd + i]
+                for c in ti.static(range(2)):
+                    b[k, j + i, c] -= m * b[k, j, c]
+        for jj in range(n):
+            j = n - 1 - jj
+            d = lu[k, j, kd]
+            for c in ti.static(range(2)):
+                b[k, j, c] /= d
+            for i in range(ti.max(0, j - kd), j):
+                u = lu[k, j, kd + i - j]
+                for c in ti.static(range(2)):
+                    b[k, i, c] -= u * b[k, j, c]
 
 
 class CylindricalSolver:
@@ -138,38 +174,50 @@ class CylindricalSolver:
             if len(self._factors) >= 4:   # the start-up, the step, the projection
                 self._factors.pop(next(iter(self._factors)))
             ab = self.band_matrices(rho_over_dt, mu)
-            lus, pivs = [], []
+            piv = np.empty(ab.shape[::2], dtype=np.int32)
             for k in range(ab.shape[0]):
-                lu, piv, info = lapack.dgbtrf(ab[k], KL, KU)
+                ab[k], piv[k], info = lapack.dgbtrf(ab[k], KL, KU)
                 if info != 0:
                     raise FloatingPointError(f"axisymmetric Stokes system singular at z-mode {k} "
                                              f"(dgbtrf info {info})")
-                lus.append(lu)
-                pivs.append(piv)
-            self._factors[key] = (lus, pivs)
+            self._factors[key] = (np.ascontiguousarray(ab.transpose(0, 2, 1)), piv)   # columns contiguous
         return self._factors[key]
+
+    def _rhs(self, sh):
+        nr, nk = self.nr, self.sigma.size
+        rhs = np.zeros((nk, 3 * nr), dtype=np.complex128)
+        rhs[:, 0::3] = sh[0].T
+        rhs[:, 0] = 0.0                                      # the axis face
+        rhs[:, 2::3] = (sh[1] * self.phase[None, :]).T
+        return rhs
+
+    def _unpack(self, x, sh, want_pressure):
+        sh[0] = x[:, 0::3].T
+        sh[1] = (x[:, 2::3] / self.phase[:, None]).T
+        ph = x[:, 1::3].T.astype(self.cdtype) if want_pressure else None
+        return sh, ph
 
     def stokes_solve(self, sh: np.ndarray, rho_over_dt: float, mu: float,
                      want_pressure: bool = False):
         """``sh`` (2, N_r, n_k): z-transformed right-hand side; returns (u^ in sh, p^ or None)
         solving ``(rho/dt - mu/2 L) u + G p = s, D u = 0`` exactly (module docstring)."""
-        lus, pivs = self._factor(rho_over_dt, mu)
-        nr = self.nr
-        n = 3 * nr
-        nk = self.sigma.size
-        rhs = np.zeros((nk, n), dtype=np.complex128)
-        rhs[:, 0::3] = sh[0].T
-        rhs[:, 0] = 0.0                                      # the axis face
-        rhs[:, 2::3] = (sh[1] * self.phase[None, :]).T
+        lu, piv = self._factor(rho_over_dt, mu)
+        x = self._rhs(sh)
+        banded_solve(lu, piv, x.view(np.float64).reshape(x.shape + (2,)), KL, KU)
+        return self._unpack(x, sh, want_pressure)
+
+    def stokes_solve_lapack(self, sh: np.ndarray, rho_over_dt: float, mu: float,
+                            want_pressure: bool = False):
+        """``stokes_solve`` with LAPACK's dgbtrs per wavenumber (the reference)."""
+        lu, piv = self._factor(rho_over_dt, mu)
+        rhs = self._rhs(sh)
+        n = rhs.shape[1]
         x = np.empty_like(rhs)
-        for k in range(nk):
+        for k in range(rhs.shape[0]):
             b = np.ascontiguousarray(rhs[k].view(np.float64).reshape(n, 2))
-            sol, info = lapack.dgbtrs(lus[k], KL, KU, b, pivs[k])
+            sol, info = lapack.dgbtrs(np.ascontiguousarray(lu[k].T), KL, KU, b, piv[k])
             x[k] = sol[:, 0] + 1j * sol[:, 1]
-        sh[0] = x[:, 0::3].T
-        sh[1] = (x[:, 2::3] / self.phase[:, None]).T
-        ph = x[:, 1::3].T.astype(self.cdtype) if want_pressure else None
-        return sh, ph
+        return self._unpack(x, sh, want_pressure)
 
     def project(self, u: np.ndarray) -> np.ndarray:
         """Exact discrete Leray projection: ``u - G phi`` with ``D u - D G phi = 0`` (the solve

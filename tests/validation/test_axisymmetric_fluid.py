@@ -65,6 +65,19 @@ def test_banded_solve_is_the_discrete_stokes_system(wall):
     assert np.all(u[0, 0] == 0)
 
 
+@pytest.mark.parametrize("wall", ["free_slip", "no_slip"])
+def test_taichi_banded_solve_is_lapacks(wall):
+    """The Taichi kernel (dgbtrs' algorithm, parallel over the wavenumbers) against LAPACK's
+    dgbtrs per wavenumber: the same operations, so the same numbers to round-off."""
+    g = _grid(24, 32, wall=wall)
+    sol = AxisymmetricNavierStokes(g, 1.0, 0.3).fourier
+    sh = sol.forward(_random_field(g, 2))
+    a, pa = sol.stokes_solve(sh.copy(), 5.0, 0.3, want_pressure=True)
+    b, pb = sol.stokes_solve_lapack(sh.copy(), 5.0, 0.3, want_pressure=True)
+    assert np.abs(a - b).max() <= 1e-13 * np.abs(b).max()
+    assert np.abs(pa - pb).max() <= 1e-13 * np.abs(pb).max()
+
+
 def test_projection_exact_idempotent_and_orthogonal():
     g = _grid(16, 24)
     ns = AxisymmetricNavierStokes(g, 1.0, 0.1)
