@@ -59,9 +59,17 @@ class ImmersedBody:
 
             target = AxisymmetricTransfer(grid, kernel)
             target.check_points(self.x, f"body {name!r}")
-            transfer = "nodal"
+            if np.any(self.x[self.axis_nodes, 0] != 0.0):
+                raise ValueError(f"body {name!r}: nodes of the axis moved off it in the initial "
+                                 f"configuration (a stretch about a centre off the axis?)")
+            self._axi_transfer = target
         self.transfer = TransferPoints(target, mesh.points, mesh.cells, point_density=point_density,
                                        mode=transfer, volumes=mesh.volumes, kernel=kernel)
+        if self.axisymmetric and self.transfer.mode != "nodal":
+            raise ValueError(f"body.mesh_spacing: the axisymmetric transfer couples at the nodes, and "
+                             f"this mesh's edges (up to {self.transfer._ref_edges.max():.3g} m) exceed "
+                             f"the grid's h / point_density = {self.transfer.spacing:.3g} m, which "
+                             f"would leak: use a finer mesh_spacing (or none: the default)")
 
     @property
     def body_data(self):
@@ -102,6 +110,11 @@ class ImmersedBody:
         if self.min_J <= 0:
             n_bad = int((self.forces.J <= 0).sum())
             return f"inverted element in body {self.name!r}: {n_bad} element(s) with J <= 0 (min J = {self.min_J:.3g})"
+        if self.axisymmetric:
+            try:
+                self._axi_transfer.check_points(self.x, f"body {self.name!r}")
+            except ValueError as e:   # it reached the wall's kernel reach (or crossed the axis)
+                return str(e)
         return None
 
     # -------------------------------------------------------------- output

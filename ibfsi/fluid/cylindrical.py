@@ -171,7 +171,7 @@ class CylindricalSolver:
     def _factor(self, rho_over_dt: float, mu: float):
         key = (float(rho_over_dt), float(mu))
         if key not in self._factors:
-            if len(self._factors) >= 4:   # the start-up, the step, the projection
+            if len(self._factors) >= 3:   # the start-up, the step, the projection (memory.py)
                 self._factors.pop(next(iter(self._factors)))
             ab = self.band_matrices(rho_over_dt, mu)
             piv = np.empty(ab.shape[::2], dtype=np.int32)

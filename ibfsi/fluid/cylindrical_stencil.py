@@ -24,6 +24,11 @@ every flux ``F = (centred advecting velocity) x (QUICK upwind-biased advected va
 the Cartesian ``convection.py`` (Leonard 1979: ``6/8 u_C + 3/8 u_D - 1/8 u_U``): the same
 scheme, so the same QUICK dissipation keeps coarse IB runs stable.  The flux through the axis
 carries the factor ``r_0 = 0`` and the one through the wall an advecting ``u_r = 0``.
+Accuracy: N_z is second order everywhere; N_r is the control volume's exact average of the
+conservative flux difference, which near the axis differs from its value at the face by O(h)
+(for u_r = a r: 3.25 a^2 h against 3 a^2 h at the first face, 8 %, falling as 1/i^2 away from
+the axis), so N_r is first order in the maximum norm next to the axis and second order away
+from it (measured: max-norm orders 0.68, 0.93, 0.98 for N_r and 2.0 for N_z on a regular field).
 
 Values beyond the axis and the wall, which QUICK's three-point stencil reaches, are the
 reflections of a regular axisymmetric field (Verzicco & Orlandi 1996, sec. 2): ``u_r`` is odd

@@ -171,6 +171,7 @@ def _cross_checks(data: dict, err) -> None:
         return
     _check_structure(data, d, err)
     if g["geometry"] == "axisymmetric":
+        _check_time_and_fluid(data, err)
         _check_axisymmetric(data, err)
         return
     if g["wall"] is not None:

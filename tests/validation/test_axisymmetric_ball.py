@@ -27,10 +27,25 @@ def _axes_axi(x):
     return 0.5 * (x[:, 1].max() - x[:, 1].min()), x[:, 0].max()
 
 
+def test_stretch_keeps_the_axis(tmp_path):
+    """The stretch is about the centre on the axis: the axis nodes stay at r = 0 and the hoop
+    stretch of every element is s_r at t = 0 (a stretch about the nodes' mean, off the axis,
+    moved them to r = 0.72 mm and gave F_theta_theta of 0.95 to 2.79)."""
+    from ibfsi.build import build_model
+    from ibfsi.io.case import load_case
+    from tests.helpers import CASES
+
+    case = load_case(CASES / "ellipsoid_relax_3d.toml", AXI)
+    b = build_model(case).body
+    assert np.all(b.x[b.axis_nodes, 0] == 0.0) and len(b.axis_nodes) >= 2
+    F = b.forces.deformation_gradients(b.x)
+    assert np.allclose(F[:, 2, 2], 0.9128709291752769, rtol=1e-12)
+
+
 def test_ball_relaxes_as_in_3d(tmp_path):
     s3, sim3 = run_case("ellipsoid_relax_3d", tmp_path / "3d", **{"output.rerun": False,
-                                                                  "output.diagnostics_every": 0.05})
-    sa, sima = run_case("ellipsoid_relax_3d", tmp_path / "axi", **AXI, **{"output.diagnostics_every": 0.05})
+                                                                  "output.diagnostics_every": 0.01})
+    sa, sima = run_case("ellipsoid_relax_3d", tmp_path / "axi", **AXI, **{"output.diagnostics_every": 0.01})
     assert s3["status"] == sa["status"] == "completed"
     a3, aa = _axes_3d(sim3.model.body.x), _axes_axi(sima.model.body.x)
     rel = [abs(p - q) / q for p, q in zip(aa, a3)]
@@ -41,5 +56,5 @@ def test_ball_relaxes_as_in_3d(tmp_path):
           f"{sa.get('oscillation_period')} s")
     assert max(rel) < 0.02
     assert abs(sa["aspect_final"] - s3["aspect_final"]) / s3["aspect_final"] < 0.02
-    assert sa["oscillation_period"] == s3["oscillation_period"]
+    assert abs(sa["oscillation_period"] - s3["oscillation_period"]) <= 0.01 + 1e-12   # one sample
     assert abs(sa["aspect_initial"] - s3["aspect_initial"]) < 0.01   # the meshes' stretched extents

@@ -69,3 +69,16 @@ def test_sigkill_then_resume_is_bitwise(tmp_path):
     b = json.loads(summ.read_text())
     for k in ("swim_distance_axial", "contraction_pct", "min_J", "kinetic_energy_final"):
         assert a[k] == b[k], k
+
+
+def test_a_mesh_too_coarse_for_nodal_coupling_is_refused():
+    """The axisymmetric transfer couples at the nodes: a mesh whose edges exceed h / point_density
+    would leak, so it is refused with the key to change."""
+    import pytest
+
+    from ibfsi.build import build_model
+    from ibfsi.io.case import load_case
+
+    case = load_case(CASES / "bell_swim_axisymmetric.toml", {**SMALL, "body.mesh_spacing": 0.005})
+    with pytest.raises(ValueError, match="body.mesh_spacing"):
+        build_model(case)
