@@ -93,6 +93,8 @@ nav:
           - Criteria: axisymmetric/criteria.md
           - Swim convergence: axisymmetric/swim_converge_axisymmetric.md
           - The wall and the period: axisymmetric/swim_wall_axisymmetric.md
+          - The box at r/64: axisymmetric/swim_box_axisymmetric.md
+          - Nodes half a cell apart: axisymmetric/swim_density_axisymmetric.md
           - Squeeze and release: axisymmetric/squeeze_release.md
           - The Hoover & Miller bell: axisymmetric/hoover_miller_shape.md
       - Reports and tables:
