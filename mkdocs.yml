@@ -89,7 +89,7 @@ nav:
           - Table: viscoelastic/viscoelastic.md
       - The axisymmetric mode:
           - Status: axisymmetric/README.md
-          - Report (in progress): axisymmetric/report.md
+          - Report: axisymmetric/report.md
           - Criteria: axisymmetric/criteria.md
           - Swim convergence: axisymmetric/swim_converge_axisymmetric.md
           - The wall and the period: axisymmetric/swim_wall_axisymmetric.md
