@@ -138,6 +138,9 @@ class Simulation:
             raise
         for stale in ("checkpoint.npz", "diagnostics.csv", "summary.json"):
             (self.out / stale).unlink(missing_ok=True)
+        # a replaced run's snapshots: their writer keeps a file that exists (a resumed run's)
+        for stale in (self.out / "snapshots").glob("snap_*.npz"):
+            stale.unlink(missing_ok=True)
 
     def _refuse_finished(self, overwrite: bool):
         summ = self.out / "summary.json"

@@ -227,3 +227,22 @@ def test_ibfsi_run_prints_why_a_flare_is_zero(tmp_path, capsys):
                      "--set", "output.rerun=false", "--set", "output.mesh_every=0.0"]) == 0
     lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("hyperextension_")]
     assert len(lines) == 2 and all("(0 by construction:" in ln for ln in lines)
+
+
+def test_overwrite_replaces_the_snapshots(tmp_path):
+    """``--overwrite`` starts the snapshots afresh: a replaced run's snap_*.npz (whose writer
+    keeps files that exist, for a resumed run) must not stand in for the new run's."""
+    import numpy as np
+
+    from tests.helpers import run_case
+
+    kw = {"grid.cells": [32, 32], "output.rerun": False, "output.mesh_every": 0.0}
+    run_case("bell_turn_2d", tmp_path, **kw, **{"time.t_end": 0.004})
+    first = {p.name: float(np.load(p)["t"]) for p in (tmp_path / "snapshots").glob("snap_*.npz")}
+    run_case("bell_turn_2d", tmp_path, **kw, **{"time.t_end": 0.006})
+    second = {p.name: float(np.load(p)["t"]) for p in (tmp_path / "snapshots").glob("snap_*.npz")}
+    fresh = tmp_path / "fresh"
+    run_case("bell_turn_2d", fresh, **kw, **{"time.t_end": 0.006})
+    alone = {p.name: float(np.load(p)["t"]) for p in (fresh / "snapshots").glob("snap_*.npz")}
+    assert first and second and set(first) != set(alone)
+    assert second == alone, "the replaced run's snapshots differ from the same run's in a new directory"
