@@ -97,6 +97,7 @@ nav:
           - Nodes half a cell apart: axisymmetric/swim_density_axisymmetric.md
           - Squeeze and release: axisymmetric/squeeze_release.md
           - The Hoover & Miller bell: axisymmetric/hoover_miller_shape.md
+          - The Hoover & Miller bell's swim: axisymmetric/swim_hoover_miller_axisymmetric.md
       - Reports and tables:
           - Wave speeds: figures/wave_speed/report.md
           - Ring resonance 2D: figures/ring_resonance_2d/report.md
