@@ -65,12 +65,7 @@ class AxisymmetricBellProbe(MarginExtremes):
         self._init_extremes(probe_every, act)
         self.circ_radius = circulation_radius * radius
         self.exclusion = circulation_exclusion * 0.5 * kernel_support * max(self.grid.h)
-        self.activation = act
-        self.period = act.period if (act is not None and act.repeats) else None
-        self.cycles = act.cycles if act is not None else 1
-        self.t_c = (act.far_side_time() if act is not None else 0.0) + circulation_delay
-        if not math.isfinite(self.t_c):
-            self.t_c = None
+        self._init_cycles(act, circulation_delay)
 
     def excursions(self, x) -> dict:
         e = (float(x[self.margin, 0]) - self.rm0) / self.r
@@ -107,27 +102,13 @@ class AxisymmetricBellProbe(MarginExtremes):
                 "margin_inside_pct": 100.0 * e["inside"], "margin_outside_pct": 100.0 * e["outside"],
                 "circulation_inside": gam, "circulation_outside": gam}
 
-    def _per_cycle(self, rows, key):
-        ts = np.array([r["t"] for r in rows])
-        val = np.array([r[key] for r in rows])
-        marks = [np.interp(k * self.period, ts, val) for k in range(self.cycles + 1)
-                 if k * self.period <= ts[-1] + 1e-12]
-        return [float(b - a) for a, b in zip(marks[:-1], marks[1:])]
-
     def summary(self, model, rows):
         x = model.body.x.astype(np.float64)
         t_end = max(model.t, 1e-300)
         axial = self.swim(x)
         out = {**self.extremes_summary(), "swim_speed": abs(axial) / t_end,
                "swim_distance_axial": axial, "swim_speed_axial": axial / t_end}
-        if self.t_c is not None and rows:
-            ts = np.array([r["t"] for r in rows])
-            idx = np.nonzero(ts >= self.t_c - 1e-12)[0]
-            if len(idx):
-                r = rows[int(idx[0])]
-                out["circulation_time"] = r["t"]
-                out["circulation_inside"] = r["circulation_inside"]
-                out["circulation_outside"] = r["circulation_outside"]
+        self._circulation_row(rows, out)
         if self.period and rows:
             out["swim_distance_per_cycle"] = self._per_cycle(rows, "swim_distance_axial")
         return out

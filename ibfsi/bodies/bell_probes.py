@@ -132,6 +132,39 @@ class MarginExtremes(Probe):
         """Why a flare metric of ``summary`` is 0, where it is so by construction (module doc)."""
         return flare_notes(summary, self.onsets)
 
+    def _init_cycles(self, act, circulation_delay: float):
+        """The activation's period and cycles (for the per-cycle metrics) and the time t_c of
+        the stopping-vortex circulation, far_side_time + circulation_delay (None: never)."""
+        self.activation = act
+        self.period = act.period if (act is not None and act.repeats) else None
+        self.cycles = act.cycles if act is not None else 1
+        self.t_c = (act.far_side_time() if act is not None else 0.0) + circulation_delay
+        if not math.isfinite(self.t_c):
+            self.t_c = None
+
+    def _per_cycle(self, rows, key):
+        """The change of ``key`` over each activation period, from the output rows."""
+        ts = np.array([r["t"] for r in rows])
+        val = np.array([r[key] for r in rows])
+        marks = [np.interp(k * self.period, ts, val) for k in range(self.cycles + 1)
+                 if k * self.period <= ts[-1] + 1e-12]
+        return [float(b - a) for a, b in zip(marks[:-1], marks[1:])]
+
+    def _circulation_row(self, rows, out: dict):
+        """The first output row at or after t_c: its time and circulations copied into ``out``;
+        returns the row (None if there is none)."""
+        if self.t_c is None or not rows:
+            return None
+        ts = np.array([r["t"] for r in rows])
+        idx = np.nonzero(ts >= self.t_c - 1e-12)[0]
+        if not len(idx):
+            return None
+        r = rows[int(idx[0])]
+        out["circulation_time"] = r["t"]
+        out["circulation_inside"] = r["circulation_inside"]
+        out["circulation_outside"] = r["circulation_outside"]
+        return r
+
     def extremes_summary(self) -> dict:
         return {"hyperextension_pct": 100.0 * self.flare["outside"].value,
                 "contraction_pct": -100.0 * self.ext_min["outside"],
@@ -222,12 +255,7 @@ class BellProbe(MarginExtremes):
         self._init_extremes(probe_every, act)
         self.circ_radius = circulation_radius * self.r
         self.exclusion = circulation_exclusion * 0.5 * kernel_support * max(self.grid.h)
-        self.activation = act
-        self.period = act.period if (act is not None and act.repeats) else None
-        self.cycles = act.cycles if act is not None else 1
-        self.t_c = (act.far_side_time() if act is not None else 0.0) + circulation_delay
-        if not math.isfinite(self.t_c):
-            self.t_c = None
+        self._init_cycles(act, circulation_delay)
         self.c0 = self.frame.C0.copy()
         self.axis0 = self.frame.axis_rest.copy()
 
@@ -259,13 +287,6 @@ class BellProbe(MarginExtremes):
         far = a.far_side_time()
         return float(a.level(t, far if math.isfinite(far) else 0.0))
 
-    def _per_cycle(self, rows, key):
-        ts = np.array([r["t"] for r in rows])
-        val = np.array([r[key] for r in rows])
-        marks = [np.interp(k * self.period, ts, val) for k in range(self.cycles + 1)
-                 if k * self.period <= ts[-1] + 1e-12]
-        return [float(b - a) for a, b in zip(marks[:-1], marks[1:])]
-
     def summary(self, model, rows):
         x = model.body.x.astype(np.float64)
         c = bm.centroid(x, self.frame.w)
@@ -277,17 +298,11 @@ class BellProbe(MarginExtremes):
                "swim_speed": float(np.linalg.norm(c - self.c0) / t_end),
                "swim_distance_axial": axial,
                "swim_speed_axial": axial / t_end}
-        if self.t_c is not None and rows:
-            ts = np.array([r["t"] for r in rows])
-            idx = np.nonzero(ts >= self.t_c - 1e-12)[0]
-            if len(idx):
-                r = rows[int(idx[0])]
-                out["circulation_time"] = r["t"]
-                out["circulation_inside"] = r["circulation_inside"]
-                out["circulation_outside"] = r["circulation_outside"]
-                if r["circulation_inside"] > 0:
-                    out["circulation_ratio"] = r["circulation_outside"] / r["circulation_inside"]
-                out["circulation_tension_fraction"] = self.tension_fraction(r["t"])
+        r = self._circulation_row(rows, out)
+        if r is not None:
+            if r["circulation_inside"] > 0:
+                out["circulation_ratio"] = r["circulation_outside"] / r["circulation_inside"]
+            out["circulation_tension_fraction"] = self.tension_fraction(r["t"])
         if self.period and rows:
             out["turn_angle_per_cycle_deg"] = self._per_cycle(rows, "turn_angle_deg")
             out["axis_turn_per_cycle_deg"] = self._per_cycle(rows, "axis_turn_deg")

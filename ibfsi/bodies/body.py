@@ -122,12 +122,11 @@ class ImmersedBody:
         """The solid's volume: sum of the P1 element volumes; axisymmetric, of revolution,
         ``2 pi sum_e A_e(x) r_c(x)`` (Pappus)."""
         if self.axisymmetric:
+            from ..solid.mesh import simplex_volumes
+
             x = self.x.astype(np.float64)
-            c = self.mesh.cells
-            a, b, d = x[c[:, 0]], x[c[:, 1]], x[c[:, 2]]
-            area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (d[:, 1] - a[:, 1])
-                                - (b[:, 1] - a[:, 1]) * (d[:, 0] - a[:, 0]))
-            return float(2 * np.pi * np.sum(area * (a[:, 0] + b[:, 0] + d[:, 0]) / 3))
+            r_c = self.mesh.centroids(x)[:, 0]
+            return float(2 * np.pi * np.sum(simplex_volumes(x, self.mesh.cells) * r_c))
         return float(self.mesh.current_volume(self.x))
 
     def to_meshio(self):
