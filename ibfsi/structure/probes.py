@@ -122,7 +122,9 @@ class StructureProbe(Probe):
         out = {"max_gap_over_h": max(r["gap_over_h"] for r in rows),
                "max_slip_over_h": max(r["slip_over_h"] for r in rows),
                "tip_amplitude": max(abs(r["tip_deflection"]) for r in rows),
-               "tip_frequency_hz": crossing_frequency(self.t, self.tip)}
+               "tip_frequency_hz": crossing_frequency(self.t, self.tip),
+               # the implicit coupling's dense mobility computations (their count sets the cost)
+               "mobility_updates": int(getattr(self.pc, "mobility_updates", 0))}
         if self.core is not None:
             ref = self.core.reference() if self.core.turns else np.zeros(3)
             out.update(core_summary(self.t, self.core_track, ref, self.period))
@@ -138,10 +140,14 @@ class StructureProbe(Probe):
             out["core_track"] = self.core_track
         if self.linkage is not None:
             out["linkage_power"] = self.power
+        out["mobility_updates"] = int(getattr(self.pc, "mobility_updates", 0))
         return out
 
     def set_state(self, state):
         self.t, self.tip = list(state["t"]), list(state["tip"])
+        if hasattr(self.pc, "mobility_updates"):   # the count goes on over a resume (older
+            # checkpoints: from 0); the resume's own recomputation of the mobility is counted
+            self.pc.mobility_updates = int(state.get("mobility_updates", 0))
         self.core_track = [list(map(float, r)) for r in state.get("core_track", [])]
         self.power = [float(p) for p in state.get("linkage_power", [])]
 

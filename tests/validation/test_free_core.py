@@ -289,6 +289,9 @@ def test_sigkill_then_resume_is_bitwise(tmp_path):
     for k, v in s_full.items():
         if k.startswith("core_"):
             assert s_part[k] == v, k
+    # the mobility's computations count on over the resume, plus the one the resume repeats
+    assert s_full["mobility_updates"] >= 1
+    assert s_part["mobility_updates"] == s_full["mobility_updates"] + 1
 
 
 def _spinning_cored_strip(dt: float, T: float = 0.2, omega: float = 20.0):
