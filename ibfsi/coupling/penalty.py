@@ -39,7 +39,10 @@ marker and component, from one FFT pair each; recomputed when the markers have m
     F = G (Y(q^{n+1}) - X~),   G = (1/k + dt/2 (Mob + eps I))^(-1),   X~ = X^n + dt U_free
 
 so the structure feels the fluid's added mass within its own Newton solve (the load
-``-P^T G (P q + y0 - X~)``, applied at the step's end).  The markers end at the solve's
+``-P^T G (P q + y0 - X~)``, applied at the step's end).  G is never formed for a moving
+structure: it is applied through the Cholesky factor of its inverse (:class:`SPDSolve`), a
+third of the explicit inverse's cost at each refresh; a held body, set up once, keeps the
+explicit inverse.  The markers end at the solve's
 prediction ``X~ + dt/2 Mob F`` (so ``Y - X = F / k``); the *slip*, the distance between that
 and where the fluid's own velocity carries them, measures the mobility's age.  The step is stable however light
 the structure is against the fluid it moves (the partitioned scheme above is not: a thin strip
@@ -178,6 +181,46 @@ def spd_inverse(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
         raise np.linalg.LinAlgError("the ties' matrix 1/k + dt/2 (Mob + eps I) is not positive definite")
     G = np.linalg.inv(A)
     return 0.5 * (G + G.T)
+
+
+class SPDSolve:
+    """``G = A^(-1)`` applied through A's Cholesky factor ``A = U^T U`` (LAPACK dpotrf, then dpotrs
+    for each product: two triangular solves, ``2 n^2`` flops a vector, as a product with the
+    explicit inverse): ``G @ x`` for a vector or a matrix of columns.  Factoring is a third of
+    the explicit inverse's work (``n^3 / 3`` against ``n^3``: dpotri's ``2 n^3 / 3`` is saved),
+    so a structure whose mobility is refreshed often pays a third for each refresh; each
+    product then reads the factor twice instead of the inverse once.  Measured with 6,957 rows
+    (the DE jellyfish's markers) on one thread, benchmarks/coupling_refresh.py: set-up 2.47 s
+    against 8.74 s, a step's two products 0.119 s against 0.047 s, so the factor is the cheaper
+    while refreshes come less than ~90 steps apart (a moving structure's come every few steps).
+    The factor lives in A's own storage (no copy)."""
+
+    def __init__(self, A: np.ndarray):
+        from scipy.linalg import lapack
+        from threadpoolctl import threadpool_limits
+
+        self.n = len(A)
+        with threadpool_limits(1, user_api="blas") if self.n > BIG_SPD else contextlib.nullcontext():
+            # A is symmetric, so its C-ordered storage is A^T in Fortran order: in place
+            self.c, info = lapack.dpotrf(A.T, lower=False, clean=False, overwrite_a=True)
+        if info != 0:
+            raise np.linalg.LinAlgError("the ties' matrix 1/k + dt/2 (Mob + eps I) is not positive definite")
+        self.shape = (self.n, self.n)
+
+    def __matmul__(self, x):
+        from scipy.linalg import lapack
+        from threadpoolctl import threadpool_limits
+
+        x = np.asarray(x, dtype=np.float64)
+        with threadpool_limits(1, user_api="blas") if self.n > BIG_SPD else contextlib.nullcontext():
+            y, info = lapack.dpotrs(self.c, x, lower=False)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"dpotrs failed (info {info})")
+        return y
+
+    def toarray(self) -> np.ndarray:
+        """The explicit inverse (a copy; tests and diagnostics)."""
+        return self @ np.eye(self.n)
 
 
 class PenaltyCoupling:
@@ -524,7 +567,9 @@ class PenaltyCoupling:
         eps = self.mobility_floor * largest_eigenvalue(mob)
         A = mob * (0.5 * dt)                 # 1/k + dt/2 (Mob + eps I), without full-size temporaries
         A.flat[:: len(A) + 1] += 1.0 / self.k + 0.5 * dt * eps
-        self.G = spd_inverse(A, overwrite=True)    # in A's own storage
+        # a held body's markers never move, so its G is set up once and applied every step: the
+        # explicit inverse; a moving structure's is refreshed every few steps: the factor (SPDSolve)
+        self.G = spd_inverse(A, overwrite=True) if self.held else SPDSolve(A)   # in A's own storage
         DP = sp.diags(self.depth) @ self.P
         self.K_imp = None if self.held else sp.csr_matrix(DP.T @ (self.G @ self.P.toarray()))
         self.X_mob = X.copy()

@@ -94,3 +94,25 @@ def test_spd_inverse_is_the_inverse_and_exactly_symmetric():
     assert np.array_equal(spd_inverse(A2, overwrite=True), G)   # in place: the same numbers
     with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
         spd_inverse(S.copy(), overwrite=True)          # in place there is no general fallback
+
+
+def test_spd_solve_applies_the_inverse_through_the_factor():
+    """A moving structure's G = A^-1 applied through A's Cholesky factor (dpotrf once, dpotrs per
+    product) gives the explicit inverse's products to round-off (relative 1e-12 of the
+    product's size; A's condition number here is ~1e3), for one vector and for a block of
+    columns (the tie stiffness P^T G P); an indefinite A raises, naming the ties' matrix."""
+    from ibfsi.coupling.penalty import SPDSolve, spd_inverse
+
+    rng = np.random.default_rng(4)
+    B = rng.standard_normal((80, 80))
+    A = B @ B.T + 0.1 * np.eye(80)
+    G = spd_inverse(A)
+    S = SPDSolve(A.copy())
+    x, P = rng.standard_normal(80), rng.standard_normal((80, 5))
+    for y in (x, P):
+        ref = G @ y
+        assert np.abs(S @ y - ref).max() <= 1e-12 * np.abs(ref).max()
+    assert (S @ P).shape == (80, 5) and S.shape == (80, 80)
+    assert np.abs(S.toarray() - G).max() <= 1e-12 * np.abs(G).max()
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
+        SPDSolve(B + B.T)
