@@ -155,9 +155,14 @@ def main(argv=None):
         ours = np.nanmax(np.abs(U)) * 1e3 if np.isfinite(U).any() else 0.0
         if ours > 0 and max(ys) > 5 * ours:      # the document's points would flatten ours: inset them
             axes[0].set_ylim(-1.5 * ours, 1.5 * ours)
-            for xd, yd in zip(xs, ys):
-                axes[0].annotate(f"document: {yd:.3g} mm/s at {xd:g} Hz\n(off scale: {yd / ours:.0f} x ours)",
-                                 (xd, 1.5 * ours), xytext=(xd, 0.95 * ours), color="r", fontsize=7, ha="center",
+            lo, hi = min(x.min(), min(xs)), max(x.max(), max(xs))
+            for i, (xd, yd) in enumerate(zip(xs, ys)):
+                # near an edge of the axis the label runs inwards, so that it is not clipped; labels
+                # alternate in height, so that two of them do not overlap
+                ha = "left" if xd < lo + 0.2 * (hi - lo) else "right" if xd > hi - 0.2 * (hi - lo) else "center"
+                axes[0].annotate(f"document: {yd:.3g} mm/s at {xd:g} Hz\n(off scale: {yd / ours:.0f} x our max |U|)",
+                                 (xd, 1.5 * ours), xytext=(xd, (0.95 - 0.45 * (i % 2)) * ours), color="r",
+                                 fontsize=7, ha=ha,
                                  va="center", arrowprops=dict(arrowstyle="->", color="r"))
             axes[0].plot([], [], "r*", ms=11, label=doc["label"] + " (off scale)")
         else:
@@ -189,8 +194,12 @@ def main(argv=None):
         ax.legend(fontsize=7)
     for ax in axes:
         ax.grid(alpha=0.3)
-    c = rows[0]
-    fig.suptitle(f"{name}: grid {'x'.join(map(str, c['cells']))}, dt {c['dt']:g} s, t_end {c['t_end']:g} s "
+    def common(key, fmt, unit=""):      # one value for all points, or "per point" (the table)
+        vals = {str(r[key]) for r in rows}
+        return fmt(rows[0][key]) + unit if len(vals) == 1 else "per point (table)"
+
+    fig.suptitle(f"{name}: grid {common('cells', lambda v: 'x'.join(map(str, v)))}, "
+                 f"dt {common('dt', lambda v: f'{v:g}', ' s')}, t_end {common('t_end', lambda v: f'{v:g}', ' s')} "
                  "(documents' values: not fitted)", fontsize=9)
     fig.savefig(root / f"{name}.png", dpi=120)
     print(f"wrote {root / (name + '.png')}")
