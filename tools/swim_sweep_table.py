@@ -14,7 +14,10 @@ For each completed point (docs/structures/swim_criteria.md says what is reported
   resolution of U: their difference);
 * ``A``: the tail's lateral peak to peak in the box's frame (``tip_lab_peak_to_peak``), the
   bending from the carried root (``tip_peak_to_peak``), the head's pitch range in the window;
-* ``St = f A / |U|``, ``Re = l |U| / nu`` (``--length`` l, the fluid's nu = mu / rho).
+* ``St = f A / |U|``, ``Re = l |U| / nu`` (``--length`` l, the fluid's nu = mu / rho);
+* with a linkage (the DE jellyfish, addendum 5 of the criteria): the stroke's range over the
+  window, the exhale time (:func:`exhale_time`) and the linkage's work in the last whole period;
+* the cost: ``mobility_updates`` (where the summary has it) and the wall seconds.
 
 Writes SWEEP_DIR/<name>_table.md and <name>.png (forward speed and St against the swept key,
 and each point's core displacement against time).  The documents' values are labelled as such
@@ -64,6 +67,24 @@ def window_speed(t, X, start: float, periods: int, f: float) -> dict:
     return out
 
 
+def exhale_time(t, stroke, period: float) -> float | None:
+    """The DE jellyfish's exhale (docs/structures/swim_criteria.md, addendum 5): in the last whole
+    period whose stroke maximum has a following minimum inside the data, the time from that
+    maximum to the minimum after it (within one period); None if no such period."""
+    t, stroke = np.asarray(t, float), np.asarray(stroke, float)
+    n = int(np.floor(t[-1] / period + 1e-9))
+    for k in range(n - 1, max(n - 3, -1), -1):
+        sel = (t >= k * period - 1e-9) & (t <= (k + 1) * period + 1e-9)
+        if sel.sum() < 3:
+            continue
+        i_max = np.flatnonzero(sel)[np.argmax(stroke[sel])]
+        after = np.flatnonzero((t >= t[i_max]) & (t <= t[i_max] + period + 1e-9))
+        i_min = after[np.argmin(stroke[after])]
+        if after[0] < i_min < after[-1]:          # an interior minimum: the stroke came back
+            return float(t[i_min] - t[i_max])
+    return None
+
+
 def point_metrics(p: Path, forward: float, length: float) -> dict | None:
     s = json.loads((p / "summary.json").read_text())
     if s.get("status") != "completed":
@@ -94,6 +115,15 @@ def point_metrics(p: Path, forward: float, length: float) -> dict | None:
     if Uref and out["A_lab"]:
         out["St"] = f * out["A_lab"] / abs(Uref)
         out["Re"] = length * abs(Uref) / nu
+    if "linkage_stroke" in rows[0]:               # the DE jellyfish's linkage (addendum 5)
+        stroke = np.array([float(r["linkage_stroke"]) for r in rows])
+        if win is not None:
+            sel = t[1:] >= start - 1e-9
+            out["stroke_range"] = float(stroke[sel].max() - stroke[sel].min())
+        out["exhale_s"] = exhale_time(t[1:], stroke, 1.0 / f)
+        work = s.get("linkage_work_per_cycle") or []
+        out["linkage_work"] = work[-1] if work else None
+    out["mobility_updates"] = s.get("mobility_updates")
     out["wall_seconds"] = s.get("wall_seconds")
     return out
 
@@ -114,9 +144,15 @@ def main(argv=None):
     rows.sort(key=lambda r: r["x"])
     keys = ["U_reported", "U", "periodic", "cycles_to_periodic", "U_window", "U_first_half", "U_second_half",
             "A_lab", "A_bend", "pitch_range_deg", "St", "Re", "wall_seconds"]
+    if any("stroke_range" in r["m"] or "exhale_s" in r["m"] for r in rows):
+        keys[-1:-1] = ["stroke_range", "exhale_s", "linkage_work"]
+    if any(r["m"].get("mobility_updates") is not None for r in rows):
+        keys.insert(len(keys) - 1, "mobility_updates")
     unit = {"U_reported": 1e3, "U": 1e3, "U_window": 1e3, "U_first_half": 1e3, "U_second_half": 1e3,
-            "A_lab": 1e3, "A_bend": 1e3}
-    head = [k + (" (mm/s)" if k.startswith("U") else " (mm)" if k.startswith("A_") else "") for k in keys]
+            "A_lab": 1e3, "A_bend": 1e3, "stroke_range": 1e3, "linkage_work": 1e3}
+    suffix = {"stroke_range": " (mm)", "linkage_work": " (mJ)"}
+    head = [k + suffix.get(k, " (mm/s)" if k.startswith("U") else " (mm)" if k.startswith("A_") else "")
+            for k in keys]
     lines = [f"# {name}", "", "Forward speed U (towards the head for the fish), the tail's peak to peak A; "
              "U_reported is U where the run became periodic, else U_window (docs/structures/swim_criteria.md).", "",
              f"| point | {a.x} | grid | dt (s) | t_end (s) | " + " | ".join(head) + " |",
