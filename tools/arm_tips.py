@@ -5,7 +5,7 @@
 For a structure with ``arms`` (N copies of the rod turned about ``core_axis``), prints for each
 arm k, from the run's ``checkpoint.npz`` (the state at its time ``t``): the tip's displacement
 from its reference along the arm's own normal and axis (in the arm's frame, from the carried
-root), and the root's rotation (a pinned root turns; a clamped one stays 0).  Arms that the
+root), and the tangent's turn at the root (a pinned root turns; a clamped one stays 0).  Arms that the
 model makes alike but that the Cartesian grid sees at different angles (axis-aligned against
 diagonal) differ here by the grid's anisotropy; the summary's ``max_arm_tip_spread`` is the
 largest difference of the first column over the run.
