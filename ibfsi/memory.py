@@ -119,7 +119,7 @@ def _solid_volume(case) -> float:
 
 def structure_bytes(case) -> float:
     """A coupled structure's dense arrays: the implicit coupling's mobility, its regularised
-    inverse (built and inverted in place) and, during a refresh, the previous inverse: 3 (m d)^2
+    inverse or Cholesky factor (built in place) and, during a refresh, the previous one: 3 (m d)^2
     float64 (coupling/penalty.py) for m markers (the rod's
     tied nodes, times the markers across its width in 3D, times its arms, plus a rigid core's
     surface points;

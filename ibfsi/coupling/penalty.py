@@ -149,7 +149,7 @@ def largest_eigenvalue(A: np.ndarray) -> float:
     return float(eigsh(A, k=1, which="LA", v0=np.ones(len(A)), tol=1e-10)[0][0])
 
 
-BIG_SPD = 12000      # rows above which the dense Cholesky runs on one BLAS thread (spd_inverse)
+BIG_SPD = 12000      # rows above which the dense Cholesky runs on one BLAS thread (spd_inverse, SPDSolve)
 
 
 def spd_inverse(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
