@@ -36,8 +36,9 @@ SIZES = [  # (case, overrides)
     ("bell_turn_3d", {"backend.precision": "f32"}),
     ("robots/de_fish_swim", {}),           # a rod on a plate core (issue 37)
     ("robots/piezo_jelly_swim", {}),       # three arms on a sphere core
+    ("robots/de_jelly_swim", {}),          # eight pinned fins and the diaphragm's linkage
 ]
-ROBOTS = SIZES[-2:]
+ROBOTS = SIZES[-3:]
 QUICK = [SIZES[0], SIZES[1], ("bell_swim_2d", {})]
 
 
