@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import tomllib
 from pathlib import Path
 
@@ -33,12 +32,14 @@ DOCS = {
 
 
 def _window(t, case):
+    """The probe's analysis window (``ibfsi.structure.drive_probes.analysis_window``) of the case's
+    first drive: ``(start, periods, frequency, phase)`` or None."""
+    from ibfsi.structure.drive_probes import analysis_window
+
     d = case["structure"]["drive"][0]
     f = d["frequency"]
-    t_end = case["time"]["t_end"]
-    start_min = max(d.get("ramp_up", 0.0), 0.5 * t_end)
-    periods = int(math.floor((t[-1] - start_min) * f + 1e-4))
-    return (t[-1] - periods / f, periods, f, d.get("phase", 0.0)) if periods >= 1 else None
+    win = analysis_window(t[-1], f, d.get("ramp_up", 0.0), case["time"]["t_end"])
+    return None if win is None else (win[0], win[1], f, d.get("phase", 0.0))
 
 
 def _halves(t, thrust, periods: int, f: float) -> dict:

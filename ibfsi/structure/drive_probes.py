@@ -83,6 +83,19 @@ def _point_weights(rod, s: float) -> tuple[int, int, float]:
     return i, i + 1, float(np.clip(w, 0.0, 1.0))
 
 
+def analysis_window(t_last: float, frequency: float, ramp_up: float, t_end: float):
+    """The drive's analysis window: the whole periods ``T = 1 / frequency`` that end at the last
+    sample ``t_last`` and start no earlier than ``max(ramp_up, t_end / 2)``; ``(start, periods)``,
+    or None if not one whole period fits.  (One rule for the probes' summaries and the tools'
+    tables, tools/drive_sweep_table.py and tools/swim_sweep_table.py.)"""
+    T = 1.0 / frequency
+    start_min = max(ramp_up, 0.5 * t_end)
+    periods = int(math.floor((t_last - start_min) / T + 1e-4))   # t_end written to 6-7 digits
+    if periods < 1:
+        return None
+    return t_last - periods * T, periods
+
+
 class DriveProbe(Probe):
     name = "drive"
     sample_every = 1
@@ -147,16 +160,10 @@ class DriveProbe(Probe):
         return {k: v for k, v in now.items() if k != "tip_deflection"}   # the structure probe has it
 
     def window(self):
-        """(start, periods) of the analysis window, or None."""
+        """(start, periods) of the analysis window (:func:`analysis_window`), or None."""
         if self.ref is None or not self.series["t"]:
             return None
-        T = 1.0 / self.ref["frequency"]
-        t_last = self.series["t"][-1]
-        start_min = max(self.ref["ramp_up"], 0.5 * self.t_end)
-        periods = int(math.floor((t_last - start_min) / T + 1e-4))   # t_end written to 6-7 digits
-        if periods < 1:
-            return None
-        return t_last - periods * T, periods
+        return analysis_window(self.series["t"][-1], self.ref["frequency"], self.ref["ramp_up"], self.t_end)
 
     def summary(self, model, rows):
         out: dict = {"drive_frequency_hz": self.ref["frequency"] if self.ref else None}
