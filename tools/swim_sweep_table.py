@@ -212,13 +212,21 @@ def main(argv=None):
             lo = axes[0].get_ylim()[0]
             axes[0].annotate("document: backward", (xv, 0.0), xytext=(xv, 0.6 * lo),
                              arrowprops=dict(arrowstyle="->", color="r"), color="r", fontsize=7, ha="center")
-    St = np.array([r["m"].get("St", np.nan) for r in rows])
-    axes[1].plot(x, St, "s-", color="tab:green", label="ibfsi: St = f A / |U|")
-    if a.doc == "fish":
-        axes[1].plot([0.75], [0.47], "r*", ms=11, label="document 002: St = 0.47 at 0.75 Hz")
-        axes[1].axhspan(0.25, 0.40, color="0.85", label="fish, 0.25-0.40")
-    axes[1].set_ylabel("Strouhal number")
-    axes[1].set_yscale("log")
+    St = np.array([np.nan if r["m"].get("St") is None else r["m"]["St"] for r in rows])
+    if np.isfinite(St).any():
+        axes[1].plot(x, St, "s-", color="tab:green", label="ibfsi: St = f A / |U|")
+        if a.doc == "fish":
+            axes[1].plot([0.75], [0.47], "r*", ms=11, label="document 002: St = 0.47 at 0.75 Hz")
+            axes[1].axhspan(0.25, 0.40, color="0.85", label="fish, 0.25-0.40")
+        axes[1].set_ylabel("Strouhal number")
+        axes[1].set_yscale("log")
+    elif any(r["m"].get("exhale_s") is not None for r in rows):
+        # no tail amplitude (a linkage drive): the exhale against the document's 0.15 s instead
+        ex = np.array([np.nan if r["m"].get("exhale_s") is None else r["m"]["exhale_s"] for r in rows])
+        axes[1].plot(x, ex, "s-", color="tab:green", label="ibfsi: exhale (stroke max to min)")
+        axes[1].axhline(0.15, color="r", ls="--", label="document 000: exhale 0.15 s")
+        axes[1].set_ylabel("exhale (s)")
+        axes[1].set_ylim(0.0, max(0.3, 1.2 * np.nanmax(ex)))
     for r in rows:
         axes[2].plot(r["m"]["t"], r["m"]["X"] * 1e3, lw=1, label=f"{r['x']:g}")
     axes[2].set_xlabel("t (s)")
