@@ -148,6 +148,7 @@ nav:
           - DEA fish swimming, pitch held: structures/robots/de_fish_swim_pitch_held/de_fish_swim_pitch_held_table.md
           - Piezo jellyfish swimming: structures/robots/piezo_jelly_swim/piezo_jelly_swim_table.md
           - DE jellyfish swimming: structures/robots/de_jelly_swim_frequency/de_jelly_swim_frequency_table.md
+          - DE jellyfish swimming, wider box: structures/robots/de_jelly_swim_wide/de_jelly_swim_wide_table.md
       - Reliability: reliability.md
       - Performance: performance.md
   - Reference:
