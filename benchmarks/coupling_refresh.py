@@ -38,14 +38,7 @@ def spd_matrix(case: str | None, rows: int) -> tuple[np.ndarray, int]:
 
         backend.init("cpu", "f64", threads=1)
         pc = build_model(load_case(case, {"output.rerun": False})).ib
-        dt = pc.dt_built
-        mob = pc.mobility(pc.X, dt)
-        from ibfsi.coupling.penalty import largest_eigenvalue
-
-        eps = pc.mobility_floor * largest_eigenvalue(mob)
-        A = mob * (0.5 * dt)
-        A.flat[:: len(A) + 1] += 1.0 / pc.k + 0.5 * dt * eps
-        return A, pc.P.shape[1]
+        return pc.ties_matrix(pc.mobility(pc.X, pc.dt_built), pc.dt_built), pc.P.shape[1]
     rng = np.random.default_rng(0)
     B = rng.standard_normal((rows, 200)) / np.sqrt(200)
     return B @ B.T + 1e-3 * np.eye(rows), 456

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ibfsi.structure.drive_probes import periodic_part
+from ibfsi.structure.drive_probes import analysis_window, periodic_part
 
 DOCS = {
     # document 002 (DEA fish, head clamped): 49.1 mm peak to peak at 5 kV and 0.25 Hz, "almost
@@ -34,8 +34,6 @@ DOCS = {
 def _window(t, case):
     """The probe's analysis window (``ibfsi.structure.drive_probes.analysis_window``) of the case's
     first drive: ``(start, periods, frequency, phase)`` or None."""
-    from ibfsi.structure.drive_probes import analysis_window
-
     d = case["structure"]["drive"][0]
     f = d["frequency"]
     win = analysis_window(t[-1], f, d.get("ramp_up", 0.0), case["time"]["t_end"])

@@ -117,8 +117,7 @@ def point_metrics(p: Path, forward: float, length: float) -> dict | None:
         out["Re"] = length * abs(Uref) / nu
     if "linkage_stroke" in rows[0]:               # the DE jellyfish's linkage (addendum 5)
         stroke = np.array([float(r["linkage_stroke"]) for r in rows])
-        if win is not None:
-            sel = t[1:] >= start - 1e-9
+        if win is not None:                       # over the window's samples (sel, above)
             out["stroke_range"] = float(stroke[sel].max() - stroke[sel].min())
         out["exhale_s"] = exhale_time(t[1:], stroke, 1.0 / f)
         work = s.get("linkage_work_per_cycle") or []

@@ -152,6 +152,17 @@ def largest_eigenvalue(A: np.ndarray) -> float:
 BIG_SPD = 12000      # rows above which the dense Cholesky runs on one BLAS thread (spd_inverse, SPDSolve)
 
 
+def _blas_guard(n: int):
+    """One BLAS thread for a dense Cholesky of more than BIG_SPD rows, else no limit.  OpenBLAS's
+    threaded Cholesky crashes on large matrices (a segfault at 21,390 rows with 2 threads, in
+    scipy's and NumPy's builds alike; OpenBLAS issues #352, #2562, #2821)."""
+    if n <= BIG_SPD:
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(1, user_api="blas")
+
+
 def spd_inverse(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
     """The inverse of the symmetric positive definite matrix A, exactly symmetric: LAPACK's
     Cholesky factorisation and its inverse (dpotrf, dpotri: n^3 flops, half of a general
@@ -159,12 +170,8 @@ def spd_inverse(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
     ``overwrite``: A's storage is reused (no copy: the held sphere array at 128^3 has 21,000
     rows, 3.7 GB a copy); A is then destroyed, and a matrix that is not positive definite raises."""
     from scipy.linalg import lapack
-    from threadpoolctl import threadpool_limits
 
-    # OpenBLAS's threaded Cholesky crashes on large matrices (a segfault at 21,390 rows with 2
-    # threads, in scipy's and NumPy's builds alike; OpenBLAS issues #352, #2562, #2821): above
-    # BIG_SPD rows it runs on one BLAS thread
-    with threadpool_limits(1, user_api="blas") if len(A) > BIG_SPD else contextlib.nullcontext():
+    with _blas_guard(len(A)):
         # A is symmetric, so its C-ordered storage is A^T in Fortran order: LAPACK can work in place
         c, info = lapack.dpotrf(A.T if overwrite else A, lower=False, clean=False, overwrite_a=overwrite)
         if info == 0:
@@ -197,10 +204,10 @@ class SPDSolve:
 
     def __init__(self, A: np.ndarray):
         from scipy.linalg import lapack
-        from threadpoolctl import threadpool_limits
 
         self.n = len(A)
-        with threadpool_limits(1, user_api="blas") if self.n > BIG_SPD else contextlib.nullcontext():
+        self._potrs = lapack.dpotrs
+        with _blas_guard(self.n):
             # A is symmetric, so its C-ordered storage is A^T in Fortran order: in place
             self.c, info = lapack.dpotrf(A.T, lower=False, clean=False, overwrite_a=True)
         if info != 0:
@@ -208,12 +215,9 @@ class SPDSolve:
         self.shape = (self.n, self.n)
 
     def __matmul__(self, x):
-        from scipy.linalg import lapack
-        from threadpoolctl import threadpool_limits
-
         x = np.asarray(x, dtype=np.float64)
-        with threadpool_limits(1, user_api="blas") if self.n > BIG_SPD else contextlib.nullcontext():
-            y, info = lapack.dpotrs(self.c, x, lower=False)
+        with _blas_guard(self.n):
+            y, info = self._potrs(self.c, x, lower=False)
         if info != 0:
             raise np.linalg.LinAlgError(f"dpotrs failed (info {info})")
         return y
@@ -562,11 +566,17 @@ class PenaltyCoupling:
             self._compute_coupling(X, dt)
         return self.G, self.K_imp
 
+    def ties_matrix(self, mob: np.ndarray, dt: float) -> np.ndarray:
+        """``A = 1/k + dt/2 (Mob + eps I)``, ``eps = mobility_floor * max eig(Mob)``: the matrix
+        whose inverse is G (module docstring), a new array (no full-size temporaries)."""
+        eps = self.mobility_floor * largest_eigenvalue(mob)
+        A = mob * (0.5 * dt)
+        A.flat[:: len(A) + 1] += 1.0 / self.k + 0.5 * dt * eps
+        return A
+
     def _compute_coupling(self, X, dt):
         mob = self.mob = self.mobility(X, dt)
-        eps = self.mobility_floor * largest_eigenvalue(mob)
-        A = mob * (0.5 * dt)                 # 1/k + dt/2 (Mob + eps I), without full-size temporaries
-        A.flat[:: len(A) + 1] += 1.0 / self.k + 0.5 * dt * eps
+        A = self.ties_matrix(mob, dt)
         # a held body's markers never move, so its G is set up once and applied every step: the
         # explicit inverse; a moving structure's is refreshed every few steps: the factor (SPDSolve)
         self.G = spd_inverse(A, overwrite=True) if self.held else SPDSolve(A)   # in A's own storage
