@@ -145,6 +145,7 @@ nav:
           - DEA fish swimming (plate head): structures/robots/de_fish_swim_frequency/de_fish_swim_frequency_table.md
           - DEA fish swimming, second grid: structures/robots/de_fish_swim_fine/de_fish_swim_fine_table.md
           - DEA fish swimming, second grid at the peak: structures/robots/de_fish_swim_fine_peak/de_fish_swim_fine_peak_table.md
+          - DEA fish swimming, 0.75 Hz to 40 s: structures/robots/de_fish_swim_long/de_fish_swim_long_table.md
           - DEA fish swimming, pitch held: structures/robots/de_fish_swim_pitch_held/de_fish_swim_pitch_held_table.md
           - Piezo jellyfish swimming: structures/robots/piezo_jelly_swim/piezo_jelly_swim_table.md
           - DE jellyfish swimming: structures/robots/de_jelly_swim_frequency/de_jelly_swim_frequency_table.md
