@@ -302,6 +302,7 @@ def _pacemaker_node(body) -> int | None:
 
 
 VORTICITY_PERCENTILE = 99.0   # each panel's colour range: this percentile of its |omega| (robust)
+MAX_BODY_POINTS = 20_000      # a picture draws at most this many body nodes (every k-th node beyond)
 
 
 def vorticity_range(omega) -> float:
@@ -346,10 +347,16 @@ def _pacemaker_word(info) -> str:
     return "sector centre" if act is not None and act.pattern == "sector" else "pacemaker"
 
 
+def body_stride(n: int) -> int:
+    """The stride k with which a picture draws ``n`` body nodes: every k-th, at most
+    ``MAX_BODY_POINTS`` (a refined mesh's 10^5 nodes overlap on a page and took a minute to draw)."""
+    return max(1, math.ceil(n / MAX_BODY_POINTS))
+
+
 def draw_snapshot(ax, d, info, lim: float, tmax: float, *, marker_size=1.0):
     """One picture of a snapshot ``d`` on ``ax``: the vorticity (colour range ±``lim``), the body
-    nodes coloured by tension (0 .. ``tmax``), the pacemaker's margin (a star), axis labels.
-    Returns (vorticity image, tension scatter or None)."""
+    nodes coloured by tension (0 .. ``tmax``; every :func:`body_stride`-th node of a large mesh),
+    the pacemaker's margin (a star), axis labels.  Returns (vorticity image, tension scatter or None)."""
     s, v = d["s"], d["v"]
     hs = (s.max() - s.min()) / max(len(s) - 1, 1)
     hv = (v.max() - v.min()) / max(len(v) - 1, 1)
@@ -359,8 +366,9 @@ def draw_snapshot(ax, d, info, lim: float, tmax: float, *, marker_size=1.0):
                    interpolation="nearest")
     sc = None
     if "body_s" in d:
-        sc = ax.scatter(d["body_s"], d["body_v"], c=d["body_T"], s=marker_size, cmap="Greens", vmin=0,
-                        vmax=tmax if tmax > 0 else 1.0, edgecolors="k", linewidths=0.03 * marker_size)
+        k = body_stride(len(d["body_s"]))
+        sc = ax.scatter(d["body_s"][::k], d["body_v"][::k], c=d["body_T"][::k], s=marker_size, cmap="Greens",
+                        vmin=0, vmax=tmax if tmax > 0 else 1.0, edgecolors="k", linewidths=0.03 * marker_size)
     if "pacemaker" in d:
         p = np.asarray(d["pacemaker"], dtype=float)
         ax.plot([p[0]], [p[1]], ls="none", marker="*", ms=9, mfc="gold", mec="k", mew=0.6,

@@ -209,3 +209,29 @@ def test_snapshots_of_an_axisymmetric_run_show_the_meridional_plane(tmp_path):
     fig = ql.snapshots_figure(run)
     assert "meridional plane" in fig._suptitle.get_text()
     assert [ax.get_xlabel() for ax in fig.axes if ax.get_images()][0].startswith("r (m), from the axis")
+
+
+def test_a_refined_mesh_is_drawn_by_at_most_max_body_points_nodes_spread_over_the_body(tmp_path):
+    """A refined axisymmetric bell has ~10^5 nodes; drawing each took a minute a figure. The
+    picture draws every k-th node, k = ceil(n / MAX_BODY_POINTS), so at most that many, and
+    still the whole body (first to last node's extent)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = 3 * ql.MAX_BODY_POINTS + 7
+    ang = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    d = {"s": np.linspace(-0.04, 0.04, 16), "v": np.linspace(-0.04, 0.04, 16), "omega": np.zeros((16, 16)),
+         "body_s": 0.02 * np.cos(ang), "body_v": 0.02 * np.sin(ang), "body_T": np.ones(n)}
+    info = ql.run_info(synthetic_run(tmp_path / "run"))
+    fig, ax = plt.subplots()
+    try:
+        _, sc = ql.draw_snapshot(ax, d, info, 1.0, 1.0)
+        pts = sc.get_offsets()
+        assert ql.body_stride(n) == 4 and len(pts) <= ql.MAX_BODY_POINTS and len(pts) == -(-n // 4)
+        assert pts[:, 0].max() > 0.0199 and pts[:, 0].min() < -0.0199      # the whole ring is there
+        assert pts[:, 1].max() > 0.0199 and pts[:, 1].min() < -0.0199
+        assert ql.body_stride(ql.MAX_BODY_POINTS) == 1                     # a small mesh: every node
+    finally:
+        plt.close(fig)
