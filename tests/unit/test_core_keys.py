@@ -121,10 +121,13 @@ def test_the_root_clamp_jacobian_and_curvature_match_differences():
         np.testing.assert_allclose(H[:, k], dTw, atol=1e-9)
 
 
-def test_the_core_ties_load_jacobian_matches_differences():
+@pytest.mark.parametrize("form", ["inverse", "factor"])
+def test_the_core_ties_load_jacobian_matches_differences(form):
     """The core's ties' load ``f(q) = J^T D G (Y(q) - X~)`` and the Jacobian the Newton solve
     uses (coupling/penalty.py ``_core_load``) against central differences of f, on a planar core
-    with a rod, at a pitch of 0.4 rad, with a random symmetric positive definite G."""
+    with a rod, at a pitch of 0.4 rad, with a random symmetric positive definite G, given as an
+    explicit matrix (a held body's) and as the Cholesky factor of its inverse (``SPDSolve``, a
+    moving structure's): both forms must give the Jacobian."""
     from ibfsi.build import build_structure_coupling, grid_of
     from ibfsi.build import fluid_class
 
@@ -136,6 +139,10 @@ def test_the_core_ties_load_jacobian_matches_differences():
     N = pc.n_markers * 2
     A = rng.standard_normal((N, N))
     pc.G = A @ A.T / N + np.eye(N)
+    if form == "factor":
+        from ibfsi.coupling.penalty import SPDSolve
+
+        pc.G = SPDSolve(np.linalg.inv(pc.G))
     import scipy.sparse as sp
 
     pc.K_imp = sp.csr_matrix((sp.diags(pc.depth) @ pc.P).T @ (pc.G @ pc.P.toarray()))

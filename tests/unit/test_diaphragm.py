@@ -127,6 +127,8 @@ def test_slider_sits_on_the_middle_plate():
     inside the middle plate's radius a = 15 mm (sec. 3.2), within the printed digits."""
     radius = D["l_OG"] / 2 + S_TABLE
     spread = _digits_spread(lambda la, lb, t1, t2: la * math.sin(t1) + lb * math.sin(t2)) + 0.5e-3
+    # a regression pin: docs/structures/de_jelly_model.md derives 60 - 49.7 = 10.3 mm (the
+    # document prints no radius)
     assert radius == pytest.approx(0.0103, abs=0.5e-4)
     assert 0.0 < radius - spread and radius + spread < D["a"]
 
@@ -141,4 +143,5 @@ def test_transmission_matches_finite_differences_and_eq15():
     w2 = -D["l_OA"] * math.cos(T1) / (D["l_AB"] * math.cos(T2))
     assert -D["l_OA"] * math.sin(T1) - D["l_AB"] * w2 * math.sin(T2) == pytest.approx(G, rel=1e-12)
     spread = _digits_spread(lambda la, lb, t1, t2: float(dp.transmission(t1, t2, la)))
+    # a regression pin of de_jelly_model.md's derived 38.7 mm/rad (the document prints no G)
     assert abs(G) == pytest.approx(0.0387, abs=spread)

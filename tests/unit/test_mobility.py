@@ -100,14 +100,18 @@ def test_spd_solve_applies_the_inverse_through_the_factor():
     """A moving structure's G = A^-1 applied through A's Cholesky factor (dpotrf once, dpotrs per
     product) gives the explicit inverse's products to round-off (relative 1e-12 of the
     product's size; A's condition number here is ~1e3), for one vector and for a block of
-    columns (the tie stiffness P^T G P); an indefinite A raises, naming the ties' matrix."""
+    columns (the tie stiffness P^T G P); the factor lives in A's own storage (no copy: at the DE
+    jellyfish's 21k rows a copy would be another 3.7 GB); an indefinite A raises, naming the ties'
+    matrix."""
     from ibfsi.coupling.penalty import SPDSolve, spd_inverse
 
     rng = np.random.default_rng(4)
     B = rng.standard_normal((80, 80))
     A = B @ B.T + 0.1 * np.eye(80)
     G = spd_inverse(A)
-    S = SPDSolve(A.copy())
+    A_own = A.copy()
+    S = SPDSolve(A_own)
+    assert np.shares_memory(S.c, A_own)
     x, P = rng.standard_normal(80), rng.standard_normal((80, 5))
     for y in (x, P):
         ref = G @ y

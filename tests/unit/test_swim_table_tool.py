@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
 from swim_sweep_table import exhale_time, window_speed  # noqa: E402
@@ -18,14 +19,25 @@ def sawtooth_stroke(t, T, t_ex):
 
 
 def test_exhale_time_of_a_known_stroke():
-    T, t_ex = 0.5, 0.15
-    t = np.arange(1, 401) * 0.005              # four periods, dt 5 ms (the case's)
+    """The sawtooth's maximum and minimum fall on samples: the answer is exact (to round-off);
+    shifted by a time that is no multiple of dt, it is the nearest sample's (within dt / 2)."""
+    T, t_ex, dt = 0.5, 0.15, 0.005
+    t = np.arange(1, 401) * dt                 # four periods, dt 5 ms (the case's)
     s = sawtooth_stroke(t, T, t_ex)
-    assert abs(exhale_time(t, s, T) - t_ex) <= 0.005 + 1e-12    # one sample
+    assert abs(exhale_time(t, s, T) - t_ex) <= 1e-9
+    s = sawtooth_stroke(t + 0.1 + 0.3 * dt, T, t_ex + 0.0025)   # maximum between samples, t_ex 0.1525
+    assert abs(exhale_time(t, s, T) - 0.1525) <= dt / 2 + 1e-12
     assert exhale_time(t, np.linspace(0, 1, len(t)), T) is None  # never comes back: none
 
 
-def test_window_speed_of_a_uniform_motion():
-    t = np.linspace(0, 4, 401)
-    w = window_speed(t, 2e-3 * t, 2.0, 2, 1.0)
-    assert np.allclose([w["U_window"], w["U_first_half"], w["U_second_half"]], 2e-3, rtol=1e-12)
+def test_window_speed_of_an_accelerating_motion():
+    """X = c t^2: the mean speed over [t0, t1] is c (t0 + t1), so the window [2, 4] s (two periods
+    at 1 Hz) gives 6c and its halves [2, 3], [3, 4] 5c and 7c; three periods from 2 s ([2, 5]),
+    7c, halves of one period each at the window's end, [3, 4] and [4, 5]: 7c and 9c."""
+    c = 2e-3
+    t = np.linspace(0, 6, 601)
+    w = window_speed(t, c * t ** 2, 2.0, 2, 1.0)
+    assert [w["U_window"], w["U_first_half"], w["U_second_half"]] == pytest.approx([6 * c, 5 * c, 7 * c], rel=1e-9)
+    w = window_speed(t, c * t ** 2, 2.0, 3, 1.0)
+    assert [w["U_window"], w["U_first_half"], w["U_second_half"]] == pytest.approx([7 * c, 7 * c, 9 * c], rel=1e-9)
+    assert "U_first_half" not in window_speed(t, c * t ** 2, 2.0, 1, 1.0)   # one period: no halves

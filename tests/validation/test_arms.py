@@ -119,20 +119,29 @@ def test_momentum_of_fluid_arms_and_core_is_conserved_along_the_tether():
 
     along z (Bossak's telescoped balance, as tests/validation/test_free_core.py: the fluid takes
     ``+sum F dt``, the structure ``-sum F``; the arms' roots are slaves of the core, whose row
-    collects their reactions).  Tolerance: 1e-9 of the largest momentum of the parts (the fluid
-    or one arm or the core, any direction: the round-off's scale).  Measured: 1.1e-14 kg m/s,
-    1.5e-10 of the scale (7.4e-5 kg m/s, the fluid's); 7e-12 at 24^3."""
+    collects their reactions).  Tolerance: 1e-9 of the largest momentum any part carried during
+    the run (the fluid or one arm or the core, any direction, any step: the round-off's scale;
+    the fluid's is largest at the first step, 5.2e-3 kg m/s, 70 times its 7.4e-5 at the end).
+    Measured: 7.8e-15 kg m/s, 1.5e-12 of that scale, growing about linearly with the steps
+    (1.7e-15 after 2, 1.8e-14 after 40); the Newton solve's tolerance (1e-10 or 1e-13) does not
+    change it."""
     case = arms_case()
     model0 = build_model(case)
     assert np.array_equal(model0.structure.mean_projector, np.diag([1.0, 1.0, 0.0]))
     _, dt = uniform_step(case)
     pf0, arms0, pc0 = momenta(model0, dt)
-    model, _ = run(case, 20)
+    norms = []
+
+    def each(model):
+        pf, arms, pc = momenta(model, dt)
+        norms.extend([float(np.linalg.norm(pf)), float(np.linalg.norm(pc))] + [float(np.linalg.norm(a)) for a in arms])
+
+    model, _ = run(case, 20, each)
     pf, arms, pc = momenta(model, dt)
     e = np.array([0.0, 0.0, 1.0])
     total = lambda pf, arms, pc: float((pf + sum(arms) + pc) @ e)   # noqa: E731
     change = total(pf, arms, pc) - total(pf0, arms0, pc0)
-    scale = max([float(np.linalg.norm(pf)), float(np.linalg.norm(pc))] + [float(np.linalg.norm(a)) for a in arms])
+    scale = max(norms)
     X = model.structure.ga.q[-1]
     print(f"along z: arms {float(sum(arms) @ e):.4e}, core {float(pc @ e):.4e}, fluid {float(pf @ e):.4e} kg m/s; "
           f"change of the sum {change:.3e} ({change / scale:.1e} of the scale); core moved {X:.3e} m")
@@ -179,11 +188,12 @@ def test_three_arms_differ_only_by_the_grid():
     the core's points are symmetric in it), so their tip deflections agree to round-off (1e-9 of
     the largest).  Arm 0 lies along the grid's x, arms 1 and 2 at 120 deg to it: the Cartesian
     grid's layout under their ties differs, so they differ by the grid's anisotropy only.  That
-    has no closed form here and was measured (MEASURED_3_ARMS: spread 2.3-4.6 %, force across
-    the axis 1.0-5.9 % over 16^3 to 32^3); the bounds are a regression check, twice the largest
-    measured: spread <= 10 % of the largest tip deflection, force across the axis <= 12 % of the
-    largest axial force, and the spread nonzero (> 1e-6: the grid does break the symmetry).
-    Measured here: arms 1-2 1.3e-16 m; spread 2.1 % of 1.07 mm; across the axis 5.7 % of 5.2 N."""
+    has no closed form here and was measured (MEASURED_3_ARMS, over 20 steps: spread 2.3-4.6 %,
+    force across the axis 1.0-5.9 % over 16^3 to 32^3).  The bounds are a regression check, about
+    twice what this test's own 12 steps on 20^3 measured (spread 2.1 % of the largest tip
+    deflection, 1.07 mm; force across the axis 5.7 % of the largest axial force, 5.2 N): spread
+    <= 5 %, force across the axis <= 12 %, and the spread nonzero (> 1e-6: the grid does break
+    the symmetry).  Measured: arms 1-2 1.3e-16 m."""
     spread, mirror, perp, axial, amp = [], [], [], [], []
     e = np.array([0.0, 0.0, 1.0])
 
@@ -200,7 +210,7 @@ def test_three_arms_differ_only_by_the_grid():
     print(f"3 arms: tips 1-2 {max(mirror):.2e} m; spread {max(spread) / max(amp):.2%} of {max(amp):.2e} m; "
           f"across the axis {max(perp) / max(axial):.2%} of {max(axial):.2e} N")
     assert max(mirror) <= 1e-9 * max(amp)
-    assert max(spread) <= 0.10 * max(amp)
+    assert max(spread) <= 0.05 * max(amp)
     assert max(perp) <= 0.12 * max(axial)
     assert max(spread) > 1e-6 * max(amp)      # the grid does break it: the check is not empty
 
@@ -211,8 +221,10 @@ def test_one_arm_on_its_own_axis_is_the_tethered_core():
     has three core dofs with Y and Theta fixed and the root ``g(X, 0, 0)``: the same equations,
     and the same core points (``held_ball``), so the same motion to round-off: the two sum the
     targets in another order (``c + s_m + X e`` against ``root + (s . e_w) e_w + X axis + R(0) s``)
-    and solve another Newton system (the pitch's row present, then removed by ``L``).  Tolerance
-    1e-9 of the core's displacement and of the tip's deflection."""
+    and solve another Newton system (the pitch's row present, then removed by ``L``).  Their
+    round-off is that of the coordinates (0.05 m), not of the small displacements: tolerance
+    100 eps x steps x the box length (2.2e-14 m here), on X and on the tip.  Measured: X
+    differs by 7.5e-16 m of 1.9e-5 m, the tip by 2.9e-17 m of 1.0e-4 m."""
     common = dict(n=16, angle=0.0, deflection=2e-3, arms=1, density=3000.0)
     a, _ = run(arms_case(axis="core_axis = [1.0, 0.0, 0.0]", **common), 10)
     b, _ = run(arms_case(axis="", **common), 10)
@@ -222,7 +234,8 @@ def test_one_arm_on_its_own_axis_is_the_tethered_core():
     ta, tb = tips(a)[0], b.structure.ga.q[b.structure.st.rod.ndof - 2] - b.structure.st.rod.X0[-1, 1]
     print(f"core X {Xa:.6e} vs {Xb:.6e} m; tip {ta:.6e} vs {tb:.6e} m")
     assert abs(Xa) > 1e-7
-    assert Xa == pytest.approx(Xb, rel=1e-9) and ta == pytest.approx(tb, rel=1e-9)
+    tol = 100 * np.finfo(float).eps * 10 * max(a.grid.length)
+    assert abs(Xa - Xb) <= tol and abs(ta - tb) <= tol
 
 
 def test_the_state_arrays_carry_every_arm():

@@ -14,8 +14,11 @@ the problem measured by Mellsen 1966, Caltech Engineer's thesis, doi:10.7907/63N
     w . e / U = -(J / pi) lambda^3,   J = int_0^inf x^2 K_1(x) / I_1(x) dx = 2.50330,
     C_a(lambda) = 1/2 (1 + (3 J / pi) lambda^3 + O(lambda^6)),   3 J / pi = 2.3905.
 
-The coefficient is computed here (``tube_coefficient``), not taken from a paper; the runs confirm
-it (below).  At R = 8 a: C_a = 0.50233 (+0.47 %), the O(lambda^6) rest ~4e-6.
+The coefficient is computed here (``tube_coefficient``, adaptive quadrature of J), not taken from
+a paper; ``test_tube_coefficient`` checks that quadrature against a second, independent one
+(Gauss-Laguerre, 120 points, on the weight e^(-2x) that K_1 / I_1 decays with).  At R = 8 a:
+C_a = 0.50233 (+0.47 %), the O(lambda^6) rest ~4e-6.  The runs below do not resolve the wall
+term (it is a tenth of their 5 % acceptance), so they test C_a = 1/2 and do not confirm 3 J / pi.
 
 What the ties' force is.  The run is in the body's frame with the fluid's lab-frame velocity v
 (coupling/penalty.py): the targets stay on the grid, which moves with the sphere; v being the lab
@@ -166,7 +169,15 @@ def run(n_per_a: int) -> dict:
 
 
 def test_tube_coefficient():
-    assert tube_coefficient() == pytest.approx(2.3905, abs=1e-4)
+    """J = int_0^inf x^2 K_1(x) / I_1(x) dx by two quadratures: adaptive (``tube_coefficient``)
+    and Gauss-Laguerre on the weight e^(-2x) (x = y / 2; 120 points, 80 points agree to 6e-8)."""
+    from scipy.special import i1e, k1e
+
+    y, w = np.polynomial.laguerre.laggauss(120)
+    x = y / 2
+    J = float(np.sum(w * x * x * k1e(x) / i1e(x))) / 2
+    assert tube_coefficient() == pytest.approx(3 * J / math.pi, rel=1e-7)
+    assert tube_coefficient() == pytest.approx(2.3905, abs=1e-4)       # the value the docs quote
     assert added_mass_tube(LAMBDA) == pytest.approx(0.50233, abs=1e-5)
 
 

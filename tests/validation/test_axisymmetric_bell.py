@@ -3,7 +3,9 @@
 * **Axial momentum.** The solid's internal forces sum to zero along z (the energy does not
   change under z -> z + c), the transfer spreads ``2 pi sum F_z`` exactly, and a free-slip wall
   exerts no axial shear: so the fluid's axial momentum ``sum rho u_z 2 pi r h_r h_z`` stays at
-  round-off of its scale (``rho |u| V``) through the stroke, while the bell moves.
+  round-off of its scale (``rho |u| V``) through the stroke, while the bell moves.  Tolerance
+  1e-12 of that scale, about eps x steps x sqrt(cells) = 2.2e-16 x 200 x 34 (a sum over 1152
+  cells, each step's round-off added); measured -1.7e-19 kg m/s against 4.5e-4, 3.7e-16 of it.
 * **The muscle.** The hoop tension pulls the margin toward the axis (contraction > 0), and the
   bell's volume of revolution is kept (the fluid is incompressible and the solid nearly so).
 * **Checkpoint and resume.** SIGKILL after the first checkpoint, ``--resume``: diagnostics

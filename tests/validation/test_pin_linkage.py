@@ -86,7 +86,9 @@ def built(cs):
 
 def newton(system, con, extra, q=None, tol=1e-12, iters=40):
     """Static equilibrium ``f_int(q) + extra(q) = 0`` on the independent unknowns (the slaves
-    reset from the core after each update); returns q and the full residual."""
+    reset from the core after each update); returns q and the full residual.  Raises if the
+    update has not fallen to 1e-15 within ``iters`` iterations (the test would read an
+    unconverged state)."""
     q = system.reference() if q is None else q
     con.apply(q)
     fr = con.indep
@@ -99,22 +101,22 @@ def newton(system, con, extra, q=None, tol=1e-12, iters=40):
         con.apply(q)
         if np.max(np.abs(dq)) <= 1e-15:
             break
+    else:
+        raise AssertionError(f"Newton did not converge in {iters} iterations (last update {np.max(np.abs(dq)):.3g})")
     f, _ = system.force_and_tangent(q)
     return q, f + extra(q)[0]
 
 
 def test_a_pin_frees_the_roots_rotation_only():
     """With pins, each arm's root rotation is a Newton unknown and its position a slave of the
-    core (3 arms: 3 x 2 slaves, not 3 x 3); with no load the arms keep their straight shape (the
-    residual at the reference is zero, so Newton leaves q at the reference to round-off)."""
+    core (3 arms: 3 x 2 slaves, not 3 x 3; a clamp slaves all 3 x 3).  That the freed rotation
+    carries no moment is checked under load by the simply supported arm below."""
     st, system, con, _ = built(case(arms=3, linkage=False))
     n = st.rod.ndof
     assert list(con.slave) == [0, 1, n, n + 1, 2 * n, 2 * n + 1]
     assert all(k * n + 2 in set(con.indep) for k in range(3))
     clamped = built(case(arms=3, linkage=False, joint="clamped"))[2]
     assert len(clamped.slave) == 9
-    q, R = newton(system, con, lambda q: (np.zeros(len(q)), 0 * system.M))
-    assert np.max(np.abs(q - system.reference())) <= 1e-15 * 0.09
 
 
 def test_a_pinned_arm_is_simply_supported():
@@ -127,8 +129,11 @@ def test_a_pinned_arm_is_simply_supported():
 
     the first term the rigid turn about the pin.  F is small (w / L ~ 1e-6) so the geometric
     nonlinearity, relative (w / L)^2, is below the tolerance 1e-6 of the largest w; the pin's
-    moment reaction (its rotation row's residual) <= 1e-9 F L.  A clamp instead would carry the
-    moment 3 F L / 16 of a propped cantilever (checked > 0.1 F L: the test tells them apart).
+    moment reaction (its rotation row's residual) <= 1e-9 F L.  A clamp instead makes it a
+    cantilever on the tip spring: compatibility at the tip (the load's tip deflection
+    5 F L^3 / (48 EI) less the spring force P's P L^3 / (3 EI) equals P / k_s) gives P = 5 F / 32,
+    so the clamp carries the moment (1/2 - 5/32) F L = 11 F L / 32 and the shear F - P = 27 F / 32
+    (both to 1e-6).
     One segment of uniform section (the arm's first, 50 mm wide, 90 mm long)."""
     cs = case(linkage=False)
     cs.data["structure"]["segment"] = [dict(cs.data["structure"]["segment"][0], length=0.09)]
@@ -164,7 +169,8 @@ def test_a_pinned_arm_is_simply_supported():
             assert abs(moment) <= 1e-9 * F * L
             assert R[1] == pytest.approx(-F / 2, rel=1e-6)      # the pin's row: half the load
         else:
-            assert abs(moment) > 0.1 * F * L
+            assert abs(moment) == pytest.approx(11 / 32 * F * L, rel=1e-6)
+            assert R[1] == pytest.approx(-27 / 32 * F, rel=1e-6)   # the clamp's shear
 
 
 def test_the_linkage_at_rest_is_the_documents_slider_crank():
