@@ -42,9 +42,17 @@ so the structure feels the fluid's added mass within its own Newton solve (the l
 ``-P^T G (P q + y0 - X~)``, applied at the step's end).  G is never formed for a moving
 structure: it is applied through the Cholesky factor of its inverse (:class:`SPDSolve`), a
 third of the explicit inverse's cost at each refresh; a held body, set up once, keeps the
-explicit inverse.  The markers end at the solve's
-prediction ``X~ + dt/2 Mob F`` (so ``Y - X = F / k``); the *slip*, the distance between that
-and where the fluid's own velocity carries them, measures the mobility's age.  The step is stable however light
+explicit inverse.
+
+A moving structure's mobility is a few steps old, so its prediction is corrected by the fluid's
+current response: the solve's targets are ``X~ + c``, ``c = dt/2 (Mob_now - Mob) F`` (Mob_now:
+at ``X^{n+1/2}``, applied with one Stokes solve), found by fixed-point iteration, Mob the
+preconditioner (:meth:`PenaltyCoupling._solve_ties`, with the stability argument: without c a
+structure heavier than the fluid it drags, such as a spherical core turning in pitch, has a
+period-2 dt mode that grows wherever the fluid's current mobility exceeds the ties' ``Mob +
+eps``).  The markers end at the solve's prediction ``X~ + dt/2 Mob F + c`` (so ``Y - X = (1/k +
+dt/2 eps) F``); the *slip*, the distance between that and where the fluid's own velocity carries
+them, is what that iteration leaves.  The step is stable however light
 the structure is against the fluid it moves (the partitioned scheme above is not: a thin strip
 in water diverged at dt = T/16).  ``k -> infinity`` is the exact no-slip constraint.  Markers
 closer than a kernel width make Mob nearly singular; in those directions the fluid hardly
@@ -231,6 +239,7 @@ class PenaltyCoupling:
     def __init__(self, fluid, structure, grid, dt: float, *, density: float, kernel: str = "ib4",
                  stiffness_factor: float = 2.5, damping_factor: float = 1.5, integrator=None,
                  scheme: str = "implicit", mobility_refresh: float = 0.1, mobility_floor: float = 0.001,
+                 mobility_tolerance: float = 0.5, mobility_max_iter: int = 10,
                  remove_mean_force: bool = True, driving_force=None, marker_spacing: float | None = None,
                  body_velocity=None, velocity_ramp: float | None = None):
         from ..structure.held import HeldBody
@@ -296,6 +305,9 @@ class PenaltyCoupling:
         self.scheme = scheme
         self.mobility_refresh = mobility_refresh
         self.mobility_floor = mobility_floor
+        self.mobility_tolerance = mobility_tolerance    # _solve_ties (0: the stale mobility alone)
+        self.mobility_max_iter = mobility_max_iter
+        self.tie_iterations = 0
         self.X_mob = None
         self._green = self._green_dt = None      # the Green's tensor and its dt (mobility)
         self.mobility_updates = 0
@@ -569,7 +581,8 @@ class PenaltyCoupling:
     def ties_matrix(self, mob: np.ndarray, dt: float) -> np.ndarray:
         """``A = 1/k + dt/2 (Mob + eps I)``, ``eps = mobility_floor * max eig(Mob)``: the matrix
         whose inverse is G (module docstring), a new array (no full-size temporaries)."""
-        eps = self.mobility_floor * largest_eigenvalue(mob)
+        self._mob_lmax = largest_eigenvalue(mob)
+        eps = self.mobility_floor * self._mob_lmax
         A = mob * (0.5 * dt)
         A.flat[:: len(A) + 1] += 1.0 / self.k + 0.5 * dt * eps
         return A
@@ -619,22 +632,120 @@ class PenaltyCoupling:
         G, K_imp = self._coupling_matrix(X_half, dt)
         if self.held:
             self.F = (G @ (self.y0 - X_tilde.ravel())).reshape(-1, self.dim)
-        elif self.core is not None and self.core_turns:
-            ga.set_load(self._core_load(X_tilde.ravel()))
-            ga.step(dt)
-            self.F = (G @ (self._Y(ga.q) - X_tilde.ravel())).reshape(-1, self.dim)
+            c = 0.0
         else:
-            r = self.P.T @ (self.depth * (G @ (X_tilde.ravel() - self.y0)))
-            ga.set_penalty(K_imp, sp.csr_matrix(K_imp.shape), r, at_end=True)
-            ga.step(dt)
-            self.F = (G @ (self.P @ ga.q + self.y0 - X_tilde.ravel())).reshape(-1, self.dim)
+            c = self._solve_ties(X_tilde.ravel(), X_half, dt)
         X_fluid = self._fluid_step(state, dt, want_pressure, X_half)
-        # the markers end where the solve put them (the same mobility the structure felt), so
-        # Y - X = F / k exactly and a mobility a little out of date cannot feed back; the slip
-        # is how far the fluid itself would have carried them elsewhere
-        X_new = X_tilde + 0.5 * dt * (self.mob @ self.F.ravel()).reshape(-1, self.dim)
+        # the markers end where the solve put them, ``X~ + dt/2 Mob F + c`` (the stale mobility's
+        # prediction corrected by the fluid's own response, _solve_ties), so Y - X = F / k + dt/2
+        # eps F exactly; the slip is how far the fluid itself carried them elsewhere (what is left
+        # of the correction's iteration)
+        X_new = X_tilde + (0.5 * dt * (self.mob @ self.F.ravel()) + c).reshape(-1, self.dim)
         self.slip = float(np.max(np.linalg.norm(X_new - X_fluid, axis=1))) / self.h
         self._end_step(X_new)
+
+    def _solve_ties(self, X_tilde, X_half, dt) -> np.ndarray:
+        """The structure's step with its ties, ``F = G (Y(q^{n+1}) - X~ - c)``, and ``c``, the
+        part of the fluid's response to F that the (possibly stale) mobility misses:
+
+            c = dt/2 (Mob_now - Mob) F,    Mob_now F = J B (S F - <S F>) at X^{n+1/2},
+
+        found by fixed-point iteration: c_0 = 0 (the bare scheme of the module docstring), then
+        the structure re-solved from the step's start with ``X~ + c_m``, ``c_{m+1}`` from one
+        Stokes solve of its force (:meth:`fluid_response`), until ``|c_{m+1} - c_m| <=
+        mobility_tolerance * dt/2 eps |F|`` (2-norms over all markers; default 0.5: what is
+        left of the mismatch is half the floor's own share of the markers' motion).  The solve
+        is then the monolithic one with the current mobility, ``(1/k + dt/2 (Mob_now + eps)) F
+        = Y - X~`` (the projection system of Taira & Colonius 2007, regularised by the penalty
+        and the floor), whatever the age of Mob: a Richardson iteration preconditioned by the
+        old ``G`` (Saad 2003, *Iterative Methods for Sparse Linear Systems*, sec. 4.1), which
+        contracts by ``||G dt/2 (Mob_now - Mob)||``, a few per cent along the top of the
+        spectrum at the default refresh (the fish below: 0-3 corrections a step, mostly 1-2).  Where it
+        does not contract (``|c_{m+1} - c_m| >= |c_m - c_{m-1}|``: a mobility so old that in
+        some direction its error exceeds ``Mob + eps`` itself), or has not converged after
+        ``mobility_max_iter`` corrections, the mobility is recomputed at ``X^{n+1/2}`` and the
+        step solved with it (c = 0); ``tie_iterations`` is then -1.
+
+        Why: the ties hold the markers' positions at the step's end, which the fluid (Crank-
+        Nicolson, undamped at high frequency) reaches with the trapezoidal rule.  A marker whose
+        velocity w differs from its structure's by e is answered by the force that moves it by
+        -dt e more than the free flow, and the fluid answers that force with Mob_now where the
+        ties assumed Mob + eps: for a structure much heavier than the fluid it drags (which then
+        moves smoothly), ``e^{n+1} = (1 - 2 Mob_now / (Mob + eps)) e^n``, a period-2 dt mode that
+        is damped (|.| < 1) only while ``Mob_now < Mob + eps``.  Without the correction that
+        fails wherever the markers' mobility grows as they move from where it was computed: with
+        a light structure the generalised-alpha damping of the structure still absorbs it (the
+        rod across the fluid, a core's translation), but a sphere's rigid rotation is the
+        mobility's top eigenvector (tangential shell flow: the fluid's least resistance, where
+        the floor is 0.1 % of it) and a core turning in pitch outweighs the fluid it drags: the
+        tethered fish's spherical head (a = 8.16 mm, I - I_fluid = 5.8e-7 kg m^2 against the
+        4.0e-7 its ties' fluid carries, ``dt (j.j)^2 / j.Mob j``) diverged at 3 Hz drive, dt =
+        10 ms, its fluid and rod moments alternating step by step and growing 1-3 % a step,
+        with the measured ``F.(Mob_now - Mob) F / F.Mob F`` between -2 % and +10 % between
+        refreshes, above the floor's 0.1 % in half the steps (the Green's tensor itself
+        matched the fluid step to 1e-13); with the mobility recomputed
+        every step, or with c, the alternation decays.  Each iteration is one structure solve
+        and one FFT pair."""
+        from ..structure.integrator import NewtonDiverged
+
+        ga = self.ga
+        snap = (ga.q.copy(), ga.v.copy(), ga.a.copy(), ga.f_int.copy(), ga.t)
+
+        def solve(c, restore):
+            if restore:                              # back to the step's start
+                ga.q, ga.v, ga.a, ga.f_int = (x.copy() for x in snap[:4])
+                ga.t = snap[4]
+            Xt = X_tilde + c
+            if self.core is not None and self.core_turns:
+                ga.set_load(self._core_load(Xt))
+                ga.step(dt)
+                F = self.G @ (self._Y(ga.q) - Xt)
+            else:
+                r = self.P.T @ (self.depth * (self.G @ (Xt - self.y0)))
+                ga.set_penalty(self.K_imp, sp.csr_matrix(self.K_imp.shape), r, at_end=True)
+                ga.step(dt)
+                F = self.G @ (self.P @ ga.q + self.y0 - Xt)
+            self.F = F.reshape(-1, self.dim)
+            return F
+
+        c = np.zeros_like(X_tilde)
+        self.tie_iterations = 0
+        F = solve(c, False)
+        if self.mobility_tolerance <= 0.0:          # the bare scheme (the mobility as it is)
+            return c
+        eps = self.mobility_floor * self._mob_lmax
+        last = math.inf
+        for m in range(1, self.mobility_max_iter + 1):
+            c_new = 0.5 * dt * (self.fluid_response(self.F, X_half, dt).ravel() - self.mob @ F)
+            change = float(np.linalg.norm(c_new - c))
+            if change <= self.mobility_tolerance * 0.5 * dt * eps * float(np.linalg.norm(F)):
+                return c
+            if not change < last or m == self.mobility_max_iter:
+                break                                # not contracting: Mob too old to precondition
+            last, c = change, c_new
+            try:
+                F = solve(c, True)
+            except NewtonDiverged:                   # a correction too large for the structure
+                break
+            if not np.all(np.isfinite(F)):
+                break
+            self.tie_iterations = m
+        # the current mobility (then c = 0 to round-off): the refresh the iteration stood in for
+        self._compute_coupling(X_half, dt)
+        solve(np.zeros_like(X_tilde), True)
+        self.tie_iterations = -1
+        return np.zeros_like(X_tilde)
+
+    def fluid_response(self, F, X, dt) -> np.ndarray:
+        """``Mob_now F``: the markers' velocity (at X) from the linear Stokes step of the force F
+        spread at X (its box mean removed as the coupling removes it), one FFT pair: the product
+        with the current mobility, as :meth:`mobility_columns` forms its columns."""
+        fl = self.fluid
+        fs = fl.fourier
+        f = self._spread(np.asarray(F, float).reshape(-1, self.dim), X)
+        sh, _ = fs.stokes_solve(fs.forward(f), fl.rho / dt, fl.mu)
+        u = fs.inverse(sh)
+        return self.transfer.interpolate(np.ascontiguousarray(u, dtype=self.f.dtype), X)
 
     def _fluid_step(self, state, dt, want_pressure, X_half) -> np.ndarray:
         """Spread the ties' force ``self.F`` at X_half, step the fluid with it, and return where

@@ -392,3 +392,35 @@ def test_added_mass_of_a_flat_plate_core():
     print(f"l/h = 12, 24, 48: {e1:+.2%} {e2:+.2%} {e3:+.2%}; order {p:.2f}; Richardson {extrap:+.2%}")
     assert abs(e1) > abs(e2) > abs(e3)
     assert abs(extrap) < 0.10
+
+
+def test_a_heavy_core_turning_in_pitch_with_an_old_mobility_stays_stable():
+    """A core ten times heavier in pitch than the fluid its ties carry (``core_inertia = 1e-5``
+    against ``b dt (j.j)^2 / j.Mob j`` ~ 5e-7 kg m^2), started turning at 1 rad/s in fluid at
+    rest, with the mobility never refreshed by distance (``mobility_refresh = 1000``): 40 steps.
+    The ties hold the markers' end positions, which the fluid reaches by the trapezoidal rule, so
+    the start's velocity mismatch rings as a period-2 dt mode, ``e^{n+1} = (1 - 2 Mob_now /
+    (Mob + eps)) e^n`` for a heavy structure (:meth:`ibfsi.coupling.penalty.PenaltyCoupling.
+    _solve_ties`): damped only if the ties' mobility is not below the fluid's current one.  With
+    the ties solved against the current response: the markers end where the fluid carries them
+    (slip below 1e-3 h at every step) and the mode does not grow (its amplitude over the last ten
+    steps at most that over the first ten).  With the mobility's prediction alone (before) the
+    slip passed 1e-3 h at step 16 (and, run on, the positions became NaN before step 40)."""
+    case = loads_case(strip(freedom="tethered_pitch", core="core_inertia = 1.0e-5\nmobility_refresh = 1000.0"))
+    model = build_model(case)
+    _, dt = uniform_step(case)
+    pc = model.structure
+    pc.ga.v[-1] = 1.0                                # the core turns; the fluid is at rest
+    moment, slip = [], []
+    for _ in range(40):
+        model.step(dt)
+        assert model.failure is None
+        slip.append(pc.slip)
+        assert pc.slip <= 1e-3, f"step {len(slip)}: the markers slipped {pc.slip:.3g} h from the fluid"
+        moment.append(pc.core_fluid_load()[2])
+    M = np.array(moment)
+    alt = np.abs(M[2:] - 2 * M[1:-1] + M[:-2]) / 4   # the period-2 dt part of the fluid's moment
+    print(f"alternating moment: first ten steps {alt[:10].mean():.3e} N m, last ten {alt[-10:].mean():.3e}; "
+          f"max slip {max(slip):.2e} h; mobility computed {pc.mobility_updates} times")
+    assert abs(model.structure.ga.q[-1]) > 1e-3     # it turned (the check is not empty)
+    assert alt[-10:].mean() <= alt[:10].mean()
