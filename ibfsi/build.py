@@ -143,7 +143,8 @@ def build_structure_coupling(case, fluid, grid):
     if s.kind == "rod" and has_core(case.data["structure"]) and s.remove_mean_force is None:
         remove_mean = None        # a moving core: set below from its freedom
     common = dict(density=case.fluid.density, scheme=s.coupling, mobility_refresh=s.mobility_refresh,
-                  mobility_floor=s.mobility_floor, damping_factor=s.penalty_damping,
+                  mobility_floor=s.mobility_floor, mobility_tolerance=s.mobility_tolerance,
+                  damping_factor=s.penalty_damping,
                   stiffness_factor=s.penalty_stiffness or (2.5e4 if s.coupling == "implicit" else 2.5),
                   remove_mean_force=remove_mean, driving_force=s.driving_force)
     if s.kind == "rod":

@@ -82,6 +82,10 @@ KEYS = {
                             "markers when they have moved this many grid cells", gt=0),
     "mobility_floor": Key("float", 0.001, "implicit coupling: floor added to the fluid's mobility at the "
                           "markers, as a fraction of its largest eigenvalue", min=0),
+    "mobility_tolerance": Key("float", 0.5, "implicit coupling: correct a moving structure's (stale) mobility "
+                              "by the fluid's current response until the change is below this fraction of "
+                              "the floor's share of the markers' motion (0: no correction, the scheme "
+                              "before 2026-12-24; ibfsi.coupling.penalty._solve_ties)", min=0),
     "penalty_stiffness": Key("float", None, "tie spring kappa = c rho h / dt^2 per unit area (default: "
                              "2.5 explicit, IBAMR's target points; 2.5e4 implicit, nearly no-slip)", gt=0),
     "penalty_damping": Key("float", 1.5, "tie damper eta = c rho h / dt per unit area (IBAMR: 1.5)", min=0),
