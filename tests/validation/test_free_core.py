@@ -97,19 +97,20 @@ def test_momentum_of_fluid_rod_and_core_is_conserved(freedom, angle):
     balance ``M ((1 - alpha_m) a_{n+1} + alpha_m a_n) = f_{n+1}``, which with ``v_{n+1} - v_n =
     dt ((1 - gamma) a_n + gamma a_{n+1})``, ``gamma = 1/2 - alpha_m``, telescopes to
     ``M (v_N - v_0) = dt sum f - dt/2 M (a_N - a_0)``.  Tolerance: 1e-9 of the largest momentum
-    (fluid or structure, any direction: the round-off's scale); normal to a tether the support
-    takes the reaction."""
+    fluid or structure carried at any step (any direction: the round-off's scale; the fluid's is
+    largest in the first steps); normal to a tether the support takes the reaction."""
     case = loads_case(strip(freedom=freedom, angle=angle, core="core_density = 3000.0", deflection=2e-3))
     model = build_model(case)
     _, dt = uniform_step(case)
     st = model.structure.st
     pf0, ps0 = momenta(model, dt)
+    scale = 0.0                                        # the round-off's scale, over the run
     for _ in range(50):
         model.step(dt)
+        scale = max([scale] + [float(np.linalg.norm(p)) for p in momenta(model, dt)])
     assert model.failure is None
     pf, ps = momenta(model, dt)
     dirs = [st.axis, st.normal] if freedom == "planar" else [st.axis]
-    scale = max(float(np.linalg.norm(ps)), float(np.linalg.norm(pf)))   # the round-off's scale
     for e in dirs:
         change = float((pf + ps - pf0 - ps0) @ e)
         print(f"{freedom}: momentum along {e}: structure {ps @ e:.4e}, fluid {pf @ e:.4e}, "
@@ -151,18 +152,19 @@ def test_momentum_is_conserved_in_3d_in_the_rod_plane():
     """3D, a sphere (a = 2.9 h) carrying a 10 mm wide strip at 30 deg, planar: the same balance
     as in 2D (``P_f + sum M (v + dt/2 a)`` conserved, b = 1) along the rod's axis and normal,
     where the ties' force keeps its box mean; across the plane (y) it is removed (the plane
-    holds the strip).  20 steps; measured 3e-11 of the largest momentum."""
+    holds the strip).  20 steps; tolerance 1e-9 of the largest momentum at any step."""
     case = loads_case(CORE_3D)
     model = build_model(case)
     _, dt = uniform_step(case)
     st = model.structure.st
     assert np.array_equal(model.structure.mean_projector, np.diag([0.0, 1.0, 0.0]))
     pf0, ps0 = momenta(model, dt)
+    scale = 0.0
     for _ in range(20):
         model.step(dt)
+        scale = max([scale] + [float(np.linalg.norm(p)) for p in momenta(model, dt)])
     assert model.failure is None
     pf, ps = momenta(model, dt)
-    scale = max(float(np.linalg.norm(ps)), float(np.linalg.norm(pf)))
     for e in (st.axis, st.normal):
         change = float((pf + ps - pf0 - ps0) @ e)
         print(f"3D: along {e}: structure {ps @ e:.4e}, change {change:.3e} ({change / scale:.1e})")
