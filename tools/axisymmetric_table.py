@@ -46,6 +46,8 @@ def load_points(sweep: Path) -> list[dict]:
         h = g["length"][0] / nr
         per = s.get("swim_distance_per_cycle") or [s["swim_distance_axial"]]
         act = case["activation"]
+        hz = g["length"][1] / g["cells"][1]
+        shift = placement_shift(case)
         rows.append({"sweep": sweep.name, "index": p.name, "dir": p, "cells": g["cells"],
                      "r_over_dx": R_BELL / h, "box": g["length"], "dt": s["dt"],
                      "mu": case["material"]["shear_modulus"], "rise": act["rise"], "hold": act["hold"],
@@ -53,8 +55,46 @@ def load_points(sweep: Path) -> list[dict]:
                      "swim_mm": [1e3 * v for v in per], "contraction_pct": s["contraction_pct"],
                      "hyperextension_pct": s["hyperextension_pct"], "overshoot_pct": s["overshoot_pct"],
                      "min_J": s["min_J"], "circulation": s.get("circulation_outside"),
-                     "wall_s": s["wall_seconds"]})
+                     "wall_s": s["wall_seconds"],
+                     "point_density": float(case["body"].get("point_density", 1.0)),
+                     "shift_cells": shift / hz})
     return rows
+
+
+def placement_shift(case: dict) -> float:
+    """The bell's placement above its default centre (m): ``body.center``'s z less
+    :func:`ibfsi.build.body_center` without it (0 where the case leaves the centre out)."""
+    centre = case["body"].get("center")
+    if centre is None:
+        return 0.0
+    from ibfsi.build import body_center
+    from ibfsi.io.case import validate
+
+    data = dict(case)
+    data["body"] = {k: v for k, v in case["body"].items() if k != "center"}
+    return float(centre[-1]) - float(body_center(validate(data))[-1])
+
+
+def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
+    """Per grid, node spacing and dt: the swim of ``cycle`` over the bell's placements (one value
+    per distinct shift; docs/axisymmetric/criteria.md, addendum 11): mean S, standard deviation
+    sd (n - 1), range, and the sign rule |S| > sd (the mean beyond twice its standard error for
+    four placements)."""
+    groups: dict = {}
+    for r in rows:
+        if len(r["swim_mm"]) <= cycle:
+            continue
+        key = (tuple(r["cells"]), r["point_density"], r["dt"], r["r_over_dx"])
+        groups.setdefault(key, {}).setdefault(round(r["shift_cells"], 6), r["swim_mm"][cycle])
+    out = []
+    for (cells, pd, dt, r_dx), by_shift in sorted(groups.items()):
+        v = [by_shift[k] for k in sorted(by_shift)]
+        mean = sum(v) / len(v)
+        sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
+        out.append({"cells": cells, "r_over_dx": r_dx, "point_density": pd, "dt": dt, "shifts": sorted(by_shift), "values": v,
+                    "mean": mean, "sd": sd, "range": max(v) - min(v),
+                    "sign_given": len(v) > 1 and abs(mean) > sd})
+    return out
 
 
 def richardson(values_coarse_to_fine: list[float]) -> dict:
@@ -146,8 +186,25 @@ def main():
     ap.add_argument("sweeps", nargs="+", type=Path)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--converge", action="store_true")
+    ap.add_argument("--placement", metavar="NAME", help="pool the sweeps' points and write NAME.md: the first "
+                    "cycle's mean, sd and range over the bell's placements per grid and node spacing")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
+    if a.placement:
+        rows = [r for sweep in a.sweeps for r in load_points(sweep.expanduser())]
+        lines = [f"# {a.placement}", "", "The first cycle's swim (mm, + forward) over the bell's placements on the "
+                 "grid (shift in cells above the default centre; docs/axisymmetric/criteria.md, addendum 11; "
+                 "tools/axisymmetric_table.py --placement). Sign given where |mean| > sd.", "",
+                 "| grid | nodes | dt (ms) | shifts (cells) | first cycle per shift (mm) | mean (mm) | sd (mm) "
+                 "| range (mm) | sign given |", "|---|---|---|---|---|---|---|---|---|"]
+        for g in placement_stats(rows):
+            lines.append(f"| {g['cells'][0]}x{g['cells'][1]} (r/{g['r_over_dx']:.0f}) | h/{g['point_density']:g} "
+                         f"| {1e3 * g['dt']:.4g} | {', '.join(f'{x:g}' for x in g['shifts'])} "
+                         f"| {', '.join(f'{x:+.3f}' for x in g['values'])} | {g['mean']:+.3f} | {g['sd']:.3f} "
+                         f"| {g['range']:.3f} | {'yes' if g['sign_given'] else 'no'} |")
+        (a.out / f"{a.placement}.md").write_text("\n".join(lines) + "\n")
+        print("\n".join(lines))
+        return
     for sweep in a.sweeps:
         rows = load_points(sweep.expanduser())
         if not rows:
