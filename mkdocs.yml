@@ -97,6 +97,7 @@ nav:
           - Nodes half a cell apart: axisymmetric/swim_density_axisymmetric.md
           - Nodes h/4 (r/64, r/128) and r/256 at h/2: axisymmetric/swim_spacing_axisymmetric.md
           - Nodes h/8 at r/128: axisymmetric/swim_spacing_axisymmetric_h8.md
+          - Three cycles at the finer node spacings: axisymmetric/swim_cycles_axisymmetric.md
           - The direction map at r/32: axisymmetric/direction_map_axisymmetric_r32_map.md
           - The direction map at r/64: axisymmetric/direction_map_axisymmetric_r64_map.md
           - The direction map at r/64, nodes h/4: axisymmetric/direction_map_axisymmetric_r64_h4_map.md
