@@ -145,6 +145,7 @@ nav:
           - Piezo drive system, frequency: structures/robots/piezo_drive_water_frequency/piezo_drive_water_frequency_table.md
           - Piezo drive system, second grid: structures/robots/piezo_drive_water_frequency_fine/piezo_drive_water_frequency_fine_table.md
           - DEA fish swimming, sphere head (first model): structures/robots/de_fish_swim_frequency_sphere/de_fish_swim_frequency_sphere_table.md
+          - DEA fish swimming, sphere head at 3 Hz on the corrected coupling: structures/robots/de_fish_swim_sphere_3hz/de_fish_swim_sphere_3hz_table.md
           - DEA fish swimming (plate head): structures/robots/de_fish_swim_frequency/de_fish_swim_frequency_table.md
           - DEA fish swimming, second grid: structures/robots/de_fish_swim_fine/de_fish_swim_fine_table.md
           - DEA fish swimming, second grid at the peak: structures/robots/de_fish_swim_fine_peak/de_fish_swim_fine_peak_table.md
