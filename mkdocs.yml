@@ -97,6 +97,7 @@ nav:
           - Nodes half a cell apart: axisymmetric/swim_density_axisymmetric.md
           - Nodes h/4 (r/64, r/128) and r/256 at h/2: axisymmetric/swim_spacing_axisymmetric.md
           - Nodes h/8 at r/128: axisymmetric/swim_spacing_axisymmetric_h8.md
+          - r/256 with the nodes h/4: axisymmetric/swim_spacing_axisymmetric_r256_h4.md
           - Three cycles at the finer node spacings: axisymmetric/swim_cycles_axisymmetric.md
           - The first cycle over the placements: axisymmetric/swim_placement_axisymmetric_stats.md
           - A shift and a shorter dt at r/64: axisymmetric/swim_sensitivity_axisymmetric.md
