@@ -550,21 +550,13 @@ class PenaltyCoupling:
     def mobility_columns(self, X, dt) -> np.ndarray:
         """The same matrix column by column (spread each unit force, solve, interpolate): the
         reference that :meth:`mobility` is tested against (``n d`` FFT solves)."""
-        fl = self.fluid
-        fs = fl.fourier
         n = X.shape[0] * self.dim
         mob = np.zeros((n, n))
         e = np.zeros_like(X)
         for col in range(n):
             e.fill(0.0)
             e.flat[col] = 1.0
-            f = self._spread(e, X)
-            if hasattr(fl, "linear_response"):      # axisymmetric: with the held flux, if any
-                u = fl.linear_response(f, fl.rho / dt)
-            else:
-                sh, _ = fs.stokes_solve(fs.forward(f), fl.rho / dt, fl.mu)
-                u = fs.inverse(sh)
-            mob[:, col] = self.transfer.interpolate(np.ascontiguousarray(u, dtype=self.f.dtype), X).ravel()
+            mob[:, col] = self.fluid_response(e, X, dt).ravel()
         return 0.5 * (mob + mob.T)                       # symmetric up to round-off (S = J^T)
 
     def _coupling_matrix(self, X, dt):
@@ -743,8 +735,11 @@ class PenaltyCoupling:
         fl = self.fluid
         fs = fl.fourier
         f = self._spread(np.asarray(F, float).reshape(-1, self.dim), X)
-        sh, _ = fs.stokes_solve(fs.forward(f), fl.rho / dt, fl.mu)
-        u = fs.inverse(sh)
+        if hasattr(fl, "linear_response"):          # axisymmetric: with the held flux, if any
+            u = fl.linear_response(f, fl.rho / dt)
+        else:
+            sh, _ = fs.stokes_solve(fs.forward(f), fl.rho / dt, fl.mu)
+            u = fs.inverse(sh)
         return self.transfer.interpolate(np.ascontiguousarray(u, dtype=self.f.dtype), X)
 
     def _fluid_step(self, state, dt, want_pressure, X_half) -> np.ndarray:
