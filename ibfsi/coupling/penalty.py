@@ -309,6 +309,7 @@ class PenaltyCoupling:
         self.mobility_max_iter = mobility_max_iter
         self.tie_iterations = 0
         self.X_mob = None
+        self._mob_dt = None
         self._green = self._green_dt = None      # the Green's tensor and its dt (mobility)
         self.mobility_updates = 0
         self._scratch_state = None
@@ -588,6 +589,7 @@ class PenaltyCoupling:
         DP = sp.diags(self.depth) @ self.P
         self.K_imp = None if self.held else sp.csr_matrix(DP.T @ (self.G @ self.P.toarray()))
         self.X_mob = X.copy()
+        self._mob_dt = dt
         self.mobility_updates += 1
 
     def _free_velocity(self, state, dt):
@@ -656,7 +658,9 @@ class PenaltyCoupling:
         does not contract (``|c_{m+1} - c_m| >= |c_m - c_{m-1}|``: a mobility so old that in
         some direction its error exceeds ``Mob + eps`` itself), or has not converged after
         ``mobility_max_iter`` corrections, the mobility is recomputed at ``X^{n+1/2}`` and the
-        step solved with it (c = 0); ``tie_iterations`` is then -1.
+        step solved with it (c = 0); ``tie_iterations`` is then -1.  A step whose mobility was
+        just computed at ``X^{n+1/2}`` (a refresh) skips the check: there ``Mob_now = Mob`` and
+        c = 0 by construction, so the result is the same and one Stokes solve is saved.
 
         Why: the ties hold the markers' positions at the step's end, which the fluid (Crank-
         Nicolson, undamped at high frequency) reaches with the trapezoidal rule.  A marker whose
@@ -705,6 +709,8 @@ class PenaltyCoupling:
         F = solve(c, False)
         if self.mobility_tolerance <= 0.0:          # the bare scheme (the mobility as it is)
             return c
+        if self.X_mob is not None and self._mob_dt == dt and np.array_equal(self.X_mob, X_half):
+            return c                                 # Mob computed at X^{n+1/2} this step: c = 0
         eps = self.mobility_floor * self._mob_lmax
         last = math.inf
         for m in range(1, self.mobility_max_iter + 1):

@@ -426,3 +426,34 @@ def test_a_heavy_core_turning_in_pitch_with_an_old_mobility_stays_stable():
           f"max slip {max(slip):.2e} h; mobility computed {pc.mobility_updates} times")
     assert abs(model.structure.ga.q[-1]) > 1e-3     # it turned (the check is not empty)
     assert alt[-10:].mean() <= alt[:10].mean()
+
+
+def test_a_step_just_after_a_refresh_skips_the_mobility_check_it_would_pass():
+    """Right after the mobility is computed at the step's midpoint ``X^{n+1/2}`` (here the first
+    step, which always computes it), ``Mob_now = Mob`` and the correction ``c = dt/2 (Mob_now -
+    Mob) F`` is zero by construction, so :meth:`~ibfsi.coupling.penalty.PenaltyCoupling.
+    _solve_ties` spends no Stokes solve on it.  Checked: no fluid response is formed in that step
+    (one is in the next, whose mobility is one step old), and the check the step skipped, formed
+    here by hand, would have passed by a factor of at least 1e6: ``|c|`` against the tolerance
+    ``mobility_tolerance dt/2 eps |F|``."""
+    case = loads_case(strip(freedom="tethered_pitch", core="core_inertia = 1.0e-5\nmobility_refresh = 1000.0"))
+    model = build_model(case)
+    _, dt = uniform_step(case)
+    pc = model.structure
+    pc.ga.v[-1] = 1.0
+    calls = []
+    response = pc.fluid_response
+    pc.fluid_response = lambda *a: calls.append(1) or response(*a)
+    model.step(dt)
+    first = len(calls)
+    assert pc.mobility_updates == 1
+    F = pc.F.ravel()
+    c = 0.5 * dt * (response(pc.F, pc.X_mob, dt).ravel() - pc.mob @ F)
+    tol = pc.mobility_tolerance * 0.5 * dt * pc.mobility_floor * pc._mob_lmax * np.linalg.norm(F)
+    model.step(dt)
+    print(f"fluid responses: {first} in the refresh step, {len(calls) - first} in the next; "
+          f"skipped |c| {np.linalg.norm(c):.3e} against tolerance {tol:.3e}")
+    assert first == 0
+    assert len(calls) > first
+    assert np.linalg.norm(F) > 0
+    assert np.linalg.norm(c) < 1e-6 * tol
