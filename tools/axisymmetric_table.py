@@ -79,7 +79,11 @@ def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
     """Per grid, node spacing and dt: the swim of ``cycle`` over the bell's placements (one value
     per distinct shift; docs/axisymmetric/criteria.md, addendum 11): mean S, standard deviation
     sd (n - 1), range, and the sign rule |S| > sd (the mean beyond twice its standard error for
-    four placements)."""
+    four placements); and (addendum 12) the standard error SE = sd / sqrt(n), the interval
+    S +- 2 SE and whether it excludes zero, and, the swim being periodic in the shift with period
+    one cell (a whole-cell shift is an exact symmetry of the discretisation), the amplitude of its
+    first Fourier harmonic over equally spaced shifts, ``A1 = (2/n) |sum_j v_j exp(-2 pi i s_j)|``
+    (None unless the shifts are ``j/n``, j = 0..n-1)."""
     groups: dict = {}
     for r in rows:
         if len(r["swim_mm"]) <= cycle:
@@ -91,9 +95,18 @@ def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
         v = [by_shift[k] for k in sorted(by_shift)]
         mean = sum(v) / len(v)
         sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
-        out.append({"cells": cells, "r_over_dx": r_dx, "point_density": pd, "dt": dt, "shifts": sorted(by_shift), "values": v,
+        shifts = sorted(by_shift)
+        n = len(v)
+        se = sd / math.sqrt(n) if n > 1 else float("nan")
+        a1 = None
+        if n > 2 and all(abs(x - j / n) < 1e-6 for j, x in enumerate(shifts)):
+            z = sum(x * complex(math.cos(2 * math.pi * t), -math.sin(2 * math.pi * t)) for x, t in zip(v, shifts))
+            a1 = 2 * abs(z) / n
+        out.append({"cells": cells, "r_over_dx": r_dx, "point_density": pd, "dt": dt, "shifts": shifts, "values": v,
                     "mean": mean, "sd": sd, "range": max(v) - min(v),
-                    "sign_given": len(v) > 1 and abs(mean) > sd})
+                    "sign_given": n > 1 and abs(mean) > sd, "se": se,
+                    "interval": (mean - 2 * se, mean + 2 * se),
+                    "excludes_zero": n > 1 and abs(mean) > 2 * se, "harmonic1": a1})
     return out
 
 
@@ -193,15 +206,22 @@ def main():
     if a.placement:
         rows = [r for sweep in a.sweeps for r in load_points(sweep.expanduser())]
         lines = [f"# {a.placement}", "", "The first cycle's swim (mm, + forward) over the bell's placements on the "
-                 "grid (shift in cells above the default centre; docs/axisymmetric/criteria.md, addendum 11; "
-                 "tools/axisymmetric_table.py --placement). Sign given where |mean| > sd.", "",
+                 "grid (shift in cells above the default centre; docs/axisymmetric/criteria.md, addenda 11 and 12; "
+                 "tools/axisymmetric_table.py --placement). Sign given (addendum 11) where |mean| > sd; SE = sd / "
+                 "sqrt(n); A1: the first Fourier harmonic's amplitude of the swim against the shift (equally "
+                 "spaced shifts only).", "",
                  "| grid | nodes | dt (ms) | shifts (cells) | first cycle per shift (mm) | mean (mm) | sd (mm) "
-                 "| range (mm) | sign given |", "|---|---|---|---|---|---|---|---|---|"]
+                 "| range (mm) | sign given | SE (mm) | mean +- 2 SE (mm) | A1 (mm) |",
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for g in placement_stats(rows):
+            lo, hi = g["interval"]
+            a1 = "" if g["harmonic1"] is None else f"{g['harmonic1']:.3f}"
+            iv = "" if math.isnan(g["se"]) else f"{lo:+.3f} to {hi:+.3f}"
+            se = "" if math.isnan(g["se"]) else f"{g['se']:.3f}"
             lines.append(f"| {g['cells'][0]}x{g['cells'][1]} (r/{g['r_over_dx']:.0f}) | h/{g['point_density']:g} "
                          f"| {1e3 * g['dt']:.4g} | {', '.join(f'{x:g}' for x in g['shifts'])} "
                          f"| {', '.join(f'{x:+.3f}' for x in g['values'])} | {g['mean']:+.3f} | {g['sd']:.3f} "
-                         f"| {g['range']:.3f} | {'yes' if g['sign_given'] else 'no'} |")
+                         f"| {g['range']:.3f} | {'yes' if g['sign_given'] else 'no'} | {se} | {iv} | {a1} |")
         (a.out / f"{a.placement}.md").write_text("\n".join(lines) + "\n")
         print("\n".join(lines))
         return

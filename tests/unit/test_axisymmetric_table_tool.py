@@ -31,6 +31,24 @@ def test_placement_mean_sd_range_and_the_sign_rule():
     assert b["mean"] == pytest.approx(0.0) and not b["sign_given"]   # the placements disagree in sign
 
 
+def test_standard_error_interval_and_first_harmonic_of_a_known_placement_curve():
+    """Eight equally spaced shifts of v(s) = 0.2 + 0.7 cos(2 pi s - 1) + 0.1 cos(4 pi s): the mean
+    0.2 and the first harmonic's amplitude 0.7 come back to round-off (the discrete Fourier sum
+    is exact for harmonics below n/2); SE = sd / sqrt(8) and the interval mean +- 2 SE contains
+    zero here (no sign by addendum 12).  Unequal shifts give no harmonic."""
+    import math
+
+    v = lambda s: 0.2 + 0.7 * math.cos(2 * math.pi * s - 1) + 0.1 * math.cos(4 * math.pi * s)
+    rows = [row([128, 256], 4.0, j / 8, [v(j / 8)]) for j in range(8)]
+    g = placement_stats(rows)[0]
+    assert g["mean"] == pytest.approx(0.2, abs=1e-14)
+    assert g["harmonic1"] == pytest.approx(0.7, abs=1e-14)
+    assert g["se"] == pytest.approx(g["sd"] / math.sqrt(8))
+    assert g["interval"][0] < 0 < g["interval"][1] and not g["excludes_zero"]
+    g2 = placement_stats([row([128, 256], 4.0, s, [1.0 + s]) for s in (0, 0.1, 0.5)])[0]
+    assert g2["harmonic1"] is None and g2["excludes_zero"]     # 1.2 +- 2 x 0.15
+
+
 def test_placement_shift_of_a_case():
     import tomllib
 
