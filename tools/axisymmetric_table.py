@@ -194,6 +194,33 @@ def figure(rows: list[dict], path: Path):
     plt.close(fig)
 
 
+def placement_figure(groups: list[dict], path: Path):
+    """The first cycle's swim against the bell's shift inside a cell, one line per grid and node
+    spacing with at least three placements; the value at shift 0 is drawn again at 1 (open
+    marker): a whole-cell shift is an exact symmetry.  Dashed: each line's mean."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for g in (g for g in groups if len(g["values"]) >= 3):
+        label = f"r/{g['r_over_dx']:.0f}, nodes h/{g['point_density']:g} (mean {g['mean']:+.2f})"
+        line, = ax.plot(g["shifts"], g["values"], "o-", label=label)
+        if g["shifts"][0] == 0:
+            ax.plot([g["shifts"][-1], 1.0], [g["values"][-1], g["values"][0]], "-", color=line.get_color())
+            ax.plot([1.0], [g["values"][0]], "o", mfc="none", color=line.get_color())
+        ax.axhline(g["mean"], color=line.get_color(), ls="--", lw=0.8)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("bell raised by (cells)")
+    ax.set_ylabel("first cycle's swim (mm, + forward)")
+    ax.set_title("axisymmetric bell: swim against its placement on the grid")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweeps", nargs="+", type=Path)
@@ -222,6 +249,8 @@ def main():
                          f"| {1e3 * g['dt']:.4g} | {', '.join(f'{x:g}' for x in g['shifts'])} "
                          f"| {', '.join(f'{x:+.3f}' for x in g['values'])} | {g['mean']:+.3f} | {g['sd']:.3f} "
                          f"| {g['range']:.3f} | {'yes' if g['sign_given'] else 'no'} | {se} | {iv} | {a1} |")
+        placement_figure(placement_stats(rows), a.out / f"{a.placement}.png")
+        lines += ["", f"![swim against the placement]({a.placement}.png)"]
         (a.out / f"{a.placement}.md").write_text("\n".join(lines) + "\n")
         print("\n".join(lines))
         return
