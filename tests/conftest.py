@@ -1,5 +1,5 @@
 """Shared fixtures: the kernel library (Taichi, or Quadrants with ``IBFSI_KERNELS=quadrants``)
-is initialised once per session (cpu, f64, 2 threads)."""
+is initialised once per session (cpu, f64, 2 threads; 1 in each pytest-xdist worker)."""
 
 import os
 
@@ -24,7 +24,8 @@ def pytest_report_header(config):
 
 @pytest.fixture(scope="session", autouse=True)
 def taichi_cpu_f64():
-    backend.init("cpu", "f64", threads=2)
+    # under pytest-xdist (README: ``pytest -n auto``) each worker is one process on one core
+    backend.init("cpu", "f64", threads=1 if os.environ.get("PYTEST_XDIST_WORKER") else 2)
     yield
 
 
