@@ -19,7 +19,7 @@ README = (ROOT / "README.md").read_text(encoding="utf-8")
 DOCS = ROOT / "docs"
 
 INSTALL_AND_TEST = ('python3 -m venv .venv && . .venv/bin/activate && pip install -e ".[test]" '
-                    "&& python -m pytest -q")
+                    "&& python -m pytest -q -n auto")
 MAIN_JOB = ('python3 -m venv .venv && . .venv/bin/activate && pip install -e ".[fft]" '
             "&& ibfsi run cases/ring_resonance_2d.toml --out runs/ring_resonance_2d")
 
