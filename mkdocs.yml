@@ -101,6 +101,8 @@ nav:
           - Three cycles at the finer node spacings: axisymmetric/swim_cycles_axisymmetric.md
           - The first cycle over the placements: axisymmetric/swim_placement_axisymmetric_stats.md
           - A shift and a shorter dt at r/64: axisymmetric/swim_sensitivity_axisymmetric.md
+          - One per cent changes at r/64: axisymmetric/swim_conditioning_axisymmetric.md
+          - The placement sweep with the nodes h/4: axisymmetric/swim_placement_axisymmetric_h4.md
           - The direction map at r/32: axisymmetric/direction_map_axisymmetric_r32_map.md
           - The direction map at r/64: axisymmetric/direction_map_axisymmetric_r64_map.md
           - The direction map at r/64, nodes h/4: axisymmetric/direction_map_axisymmetric_r64_h4_map.md
