@@ -203,7 +203,7 @@ def placement_figure(groups: list[dict], path: Path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
     for g in (g for g in groups if len(g["values"]) >= 3):
         label = f"r/{g['r_over_dx']:.0f}, nodes h/{g['point_density']:g} (mean {g['mean']:+.2f})"
         line, = ax.plot(g["shifts"], g["values"], "o-", label=label)
@@ -215,7 +215,7 @@ def placement_figure(groups: list[dict], path: Path):
     ax.set_xlabel("bell raised by (cells)")
     ax.set_ylabel("first cycle's swim (mm, + forward)")
     ax.set_title("axisymmetric bell: swim against its placement on the grid")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
