@@ -18,6 +18,27 @@ def figures(monkeypatch):
     monkeypatch.setenv("IBFSI_FIGURES", "1")
 
 
+def pytest_xdist_auto_num_workers(config):
+    """``pytest -n auto``: one worker per CPU this process may use (its affinity, and a cgroup v2
+    CPU quota where there is one: a container's two cores on a larger host), at most one per
+    2 GiB of memory."""
+    import math
+
+    n = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    try:
+        quota, period = open("/sys/fs/cgroup/cpu.max").read().split()[:2]
+        if quota != "max":
+            n = min(n, max(1, math.ceil(int(quota) / int(period))))
+    except (OSError, ValueError):
+        pass
+    try:
+        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        n = min(n, max(1, memory // 2**31))
+    except (ValueError, OSError, AttributeError):
+        pass
+    return max(1, n)
+
+
 def pytest_report_header(config):
     return f"ibfsi kernel library: {kernel_lib.name()} (set {kernel_lib.ENV}=taichi|quadrants)"
 
