@@ -21,6 +21,7 @@ OUT/points/<sweep>_<index>/.
 from __future__ import annotations
 
 import argparse
+import cmath
 import csv
 import json
 import math
@@ -100,7 +101,7 @@ def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
         se = sd / math.sqrt(n) if n > 1 else float("nan")
         a1 = None
         if n > 2 and all(abs(x - j / n) < 1e-6 for j, x in enumerate(shifts)):
-            z = sum(x * complex(math.cos(2 * math.pi * t), -math.sin(2 * math.pi * t)) for x, t in zip(v, shifts))
+            z = sum(x * cmath.exp(-2j * math.pi * t) for x, t in zip(v, shifts))
             a1 = 2 * abs(z) / n
         out.append({"cells": cells, "r_over_dx": r_dx, "point_density": pd, "dt": dt, "shifts": shifts, "values": v,
                     "mean": mean, "sd": sd, "range": max(v) - min(v),
@@ -240,7 +241,8 @@ def main():
                  "| grid | nodes | dt (ms) | shifts (cells) | first cycle per shift (mm) | mean (mm) | sd (mm) "
                  "| range (mm) | sign given | SE (mm) | mean +- 2 SE (mm) | A1 (mm) |",
                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for g in placement_stats(rows):
+        groups = placement_stats(rows)
+        for g in groups:
             lo, hi = g["interval"]
             a1 = "" if g["harmonic1"] is None else f"{g['harmonic1']:.3f}"
             iv = "" if math.isnan(g["se"]) else f"{lo:+.3f} to {hi:+.3f}"
@@ -249,7 +251,7 @@ def main():
                          f"| {1e3 * g['dt']:.4g} | {', '.join(f'{x:g}' for x in g['shifts'])} "
                          f"| {', '.join(f'{x:+.3f}' for x in g['values'])} | {g['mean']:+.3f} | {g['sd']:.3f} "
                          f"| {g['range']:.3f} | {'yes' if g['sign_given'] else 'no'} | {se} | {iv} | {a1} |")
-        placement_figure(placement_stats(rows), a.out / f"{a.placement}.png")
+        placement_figure(groups, a.out / f"{a.placement}.png")
         lines += ["", f"![swim against the placement]({a.placement}.png)"]
         (a.out / f"{a.placement}.md").write_text("\n".join(lines) + "\n")
         print("\n".join(lines))
