@@ -105,6 +105,7 @@ nav:
           - One per cent of tension at r/128: axisymmetric/swim_conditioning_axisymmetric_r128.md
           - One per cent of tension at r/64, raised half a cell: axisymmetric/swim_conditioning_axisymmetric_shifted.md
           - The placement sweep with the nodes h/4: axisymmetric/swim_placement_axisymmetric_h4.md
+          - The first cycle's stroke and drift: axisymmetric/swim_drift_axisymmetric.md
           - The direction map at r/32: axisymmetric/direction_map_axisymmetric_r32_map.md
           - The direction map at r/64: axisymmetric/direction_map_axisymmetric_r64_map.md
           - The direction map at r/64, nodes h/4: axisymmetric/direction_map_axisymmetric_r64_h4_map.md

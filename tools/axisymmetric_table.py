@@ -58,7 +58,8 @@ def load_points(sweep: Path) -> list[dict]:
                      "min_J": s["min_J"], "circulation": s.get("circulation_outside"),
                      "wall_s": s["wall_seconds"],
                      "point_density": float(case["body"].get("point_density", 1.0)),
-                     "shift_cells": shift / hz})
+                     "shift_cells": shift / hz, "tension_ratio": act.get("tension_ratio"),
+                     "viscosity": case.get("fluid", {}).get("viscosity"), "period": act.get("period", 2.0)})
     return rows
 
 
@@ -109,6 +110,43 @@ def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
                     "interval": (mean - 2 * se, mean + 2 * se),
                     "excludes_zero": n > 1 and abs(mean) > 2 * se, "harmonic1": a1})
     return out
+
+
+def cycle_parts(t, x, period: float, stroke_end: float = 0.25, drift_from: float = 0.6) -> list[dict]:
+    """Each whole cycle k (``t_k = k T``) of a swim history x(t) split at ``t_k + stroke_end T``
+    (0.5 s of the shipped 2 s cycle: the pulse, 0.35 s, and the recoil):
+
+        stroke = x(t_k + 0.25 T) - x(t_k),     coast = x(t_k + T) - x(t_k + 0.25 T),
+
+    the **drift speed** U_d, the least-squares slope of x over ``[t_k + 0.6 T, t_k + T]`` (the
+    last 0.8 s), and the stroke's peak forward and backward speeds (centred differences of the
+    samples).  A coast made of a steady drift has coast ~ U_d (0.75 T) plus what the recoil's
+    tail adds before 0.6 T.  x interpolated linearly between samples; units as given."""
+    import numpy as np
+
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    out = []
+    n_cyc = int(np.floor((t[-1] + 1e-9 * period) / period))
+    for k in range(n_cyc):
+        t0 = k * period
+        xs = np.interp([t0, t0 + stroke_end * period, t0 + period], t, x)
+        m = (t >= t0 + drift_from * period - 1e-9 * period) & (t <= t0 + period + 1e-9 * period)
+        ms = (t >= t0 - 1e-9 * period) & (t <= t0 + stroke_end * period + 1e-9 * period)
+        drift = float(np.polyfit(t[m], x[m], 1)[0]) if m.sum() >= 2 else float("nan")
+        v = np.gradient(x[ms], t[ms]) if ms.sum() >= 2 else np.zeros(1)
+        out.append({"cycle": k + 1, "swim": float(xs[2] - xs[0]), "stroke": float(xs[1] - xs[0]),
+                    "coast": float(xs[2] - xs[1]), "drift_speed": drift,
+                    "peak_forward": float(v.max()), "peak_backward": float(v.min())})
+    return out
+
+
+def point_history(row: dict):
+    """(t, swim distance in mm) of a point from its diagnostics.csv."""
+    with (row["dir"] / "diagnostics.csv").open() as f:
+        rd = csv.DictReader(f)
+        tx = [(float(r["t"]), 1e3 * float(r["swim_distance_axial"])) for r in rd]
+    return [a for a, _ in tx], [b for _, b in tx]
 
 
 def richardson(values_coarse_to_fine: list[float]) -> dict:
@@ -222,6 +260,49 @@ def placement_figure(groups: list[dict], path: Path):
     plt.close(fig)
 
 
+def drift_figure(rows: list[dict], path: Path):
+    """Left: the first cycle's swim against its drift speed U_d, every point, one colour per grid.
+    Right: the first cycle's swim history of every point at r/64 and finer with the nodes h/4
+    (placements and 1 % changes alike), one colour per grid: the histories agree through the
+    stroke and fan out in the coast."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.4))
+    grids = sorted({round(r["r_over_dx"]) for r in rows})
+    colour = {g: f"C{i}" for i, g in enumerate(grids)}
+    seen = set()
+    for r in rows:
+        t, x = point_history(r)
+        c = cycle_parts(t, x, r["period"])[0]
+        g = round(r["r_over_dx"])
+        ax.plot(c["drift_speed"], c["swim"], "o", color=colour[g], label=None if g in seen else f"r/{g}")
+        seen.add(g)
+        if g >= 64 and r["point_density"] == 4.0:
+            m = [i for i, v in enumerate(t) if v <= r["period"] + 1e-9]
+            bx.plot([t[i] for i in m], [x[i] for i in m], "-", lw=0.8, color=colour[g])
+    for g in grids:
+        if g >= 64:
+            bx.plot([], [], "-", color=colour[g], label=f"r/{g}, nodes h/4")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.axvline(0, color="k", lw=0.6)
+    ax.set_xlabel("drift speed over the last 0.8 s, U_d (mm/s)")
+    ax.set_ylabel("first cycle's swim (mm, + forward)")
+    ax.set_title("first cycle: its net follows the drift")
+    ax.legend(fontsize=8)
+    bx.axhline(0, color="k", lw=0.6)
+    bx.axvline(0.5, color="k", lw=0.6, ls=":")
+    bx.set_xlabel("t (s)")
+    bx.set_ylabel("swim distance (mm, + forward)")
+    bx.set_title("first cycle's histories: one stroke, many coasts")
+    bx.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweeps", nargs="+", type=Path)
@@ -229,8 +310,34 @@ def main():
     ap.add_argument("--converge", action="store_true")
     ap.add_argument("--placement", metavar="NAME", help="pool the sweeps' points and write NAME.md: the first "
                     "cycle's mean, sd and range over the bell's placements per grid and node spacing")
+    ap.add_argument("--drift", metavar="NAME", help="pool the sweeps' points and write NAME.md: each cycle's "
+                    "stroke, coast and drift speed (cycle_parts), and NAME.png")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
+    if a.drift:
+        rows = [r for sweep in a.sweeps for r in load_points(sweep.expanduser())]
+        lines = [f"# {a.drift}", "", "Each cycle of each point split into its stroke (the first quarter of the "
+                 "cycle: 0-0.5 s, the pulse and the recoil) and its coast (the rest), with the drift speed U_d "
+                 "(the least-squares slope of the swim over the last 0.8 s of the cycle) and the stroke's peak "
+                 "speeds (tools/axisymmetric_table.py --drift; `cycle_parts`). Swim in mm (+ forward), speeds "
+                 "in mm/s. Shift: the bell raised by that many cells above its default centre.", "",
+                 "| point | grid | nodes | dt (ms) | shift (cells) | tension ratio | viscosity (Pa s) | mu (Pa) "
+                 "| cycle | swim | stroke | coast | drift speed U_d | U_d x 0.75 T | peak speeds in the stroke |",
+                 "|" + "---|" * 15]
+        for r in rows:
+            t, x = point_history(r)
+            for c in cycle_parts(t, x, r["period"]):
+                lines.append(f"| {r['sweep']}/{r['index']} | r/{r['r_over_dx']:.0f} | h/{r['point_density']:g} "
+                             f"| {1e3 * r['dt']:.4g} | {r['shift_cells']:g} | {r['tension_ratio']:g} "
+                             f"| {r['viscosity']:g} | {r['mu']:g} | {c['cycle']} | {c['swim']:+.3f} "
+                             f"| {c['stroke']:+.3f} | {c['coast']:+.3f} | {c['drift_speed']:+.3f} "
+                             f"| {0.75 * r['period'] * c['drift_speed']:+.3f} "
+                             f"| {c['peak_forward']:+.2f} / {c['peak_backward']:+.2f} |")
+        drift_figure(rows, a.out / f"{a.drift}.png")
+        lines += ["", f"![the first cycle's stroke and drift]({a.drift}.png)"]
+        (a.out / f"{a.drift}.md").write_text("\n".join(lines) + "\n")
+        print("\n".join(lines))
+        return
     if a.placement:
         rows = [r for sweep in a.sweeps for r in load_points(sweep.expanduser())]
         lines = [f"# {a.placement}", "", "The first cycle's swim (mm, + forward) over the bell's placements on the "

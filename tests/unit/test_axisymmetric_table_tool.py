@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from axisymmetric_table import placement_shift, placement_stats  # noqa: E402
+from axisymmetric_table import cycle_parts, placement_shift, placement_stats, point_history  # noqa: E402
 
 from tests.helpers import CASES  # noqa: E402
 
@@ -56,3 +56,40 @@ def test_placement_shift_of_a_case():
     assert placement_shift(case) == 0.0                          # no centre given: the default
     case["body"]["center"] = [0.0, 0.034 + 1.5625e-4]
     assert placement_shift(case) == pytest.approx(1.5625e-4, abs=1e-15)
+
+
+def test_cycle_parts_of_a_known_stroke_and_drift(tmp_path):
+    """Two 2 s cycles of x(t): a back-and-forth stroke A sin(2 pi t / 0.5) over each cycle's first
+    0.5 s (net 0), then a steady drift at U_k (0.7, then -0.4 mm/s): the stroke comes back 0,
+    the coast U_k x 1.5 s and the drift speed U_k, to the samples' round-off (x is exactly linear
+    over the last 0.8 s); the stroke's peak speeds are +-2 pi A / 0.5 to the centred
+    differences' O(dt^2).  The history read back from a diagnostics.csv (m, as the runs write
+    it) comes in mm."""
+    import csv
+    import math
+
+    import numpy as np
+
+    A, T, dt, U = 1.2, 2.0, 1e-3, (0.7, -0.4)
+    t = np.arange(0, 2 * T + dt / 2, dt)
+    x = np.zeros_like(t)
+    for i, ti in enumerate(t):
+        k = min(int(ti // T), 1)
+        tau = ti - k * T
+        base = 1.5 * U[0] if k == 1 else 0.0
+        x[i] = base + (A * math.sin(2 * math.pi * tau / 0.5) if tau <= 0.5 else U[k] * (tau - 0.5))
+    parts = cycle_parts(t, x, T)
+    assert [c["cycle"] for c in parts] == [1, 2]
+    for c, u in zip(parts, U):
+        assert c["stroke"] == pytest.approx(0.0, abs=1e-12)
+        assert c["coast"] == pytest.approx(1.5 * u, abs=1e-12)
+        assert c["swim"] == pytest.approx(1.5 * u, abs=1e-12)
+        assert c["drift_speed"] == pytest.approx(u, abs=1e-10)
+        assert c["peak_forward"] == pytest.approx(2 * math.pi * A / 0.5, rel=1e-4)
+        assert c["peak_backward"] == pytest.approx(-2 * math.pi * A / 0.5, rel=1e-4)
+    with (tmp_path / "diagnostics.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "step", "swim_distance_axial"])
+        w.writerows([[a, i, 1e-3 * b] for i, (a, b) in enumerate(zip(t[::100], x[::100]))])
+    tt, xx = point_history({"dir": tmp_path})
+    assert tt[5] == pytest.approx(t[500]) and xx[5] == pytest.approx(x[500], abs=1e-12)
