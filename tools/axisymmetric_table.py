@@ -113,32 +113,12 @@ def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
 
 
 def cycle_parts(t, x, period: float, stroke_end: float = 0.25, drift_from: float = 0.6) -> list[dict]:
-    """Each whole cycle k (``t_k = k T``) of a swim history x(t) split at ``t_k + stroke_end T``
-    (0.5 s of the shipped 2 s cycle: the pulse, 0.35 s, and the recoil):
+    """Each whole cycle's stroke, coast, drift speed and peak speeds:
+    :func:`ibfsi.bodies.bell_metrics.stroke_and_drift` (the runs of code 216fa53 predate it in
+    the summary, so the table forms it from each point's diagnostics.csv)."""
+    from ibfsi.bodies.bell_metrics import stroke_and_drift
 
-        stroke = x(t_k + 0.25 T) - x(t_k),     coast = x(t_k + T) - x(t_k + 0.25 T),
-
-    the **drift speed** U_d, the least-squares slope of x over ``[t_k + 0.6 T, t_k + T]`` (the
-    last 0.8 s), and the stroke's peak forward and backward speeds (centred differences of the
-    samples).  A coast made of a steady drift has coast ~ U_d (0.75 T) plus what the recoil's
-    tail adds before 0.6 T.  x interpolated linearly between samples; units as given."""
-    import numpy as np
-
-    t = np.asarray(t, float)
-    x = np.asarray(x, float)
-    out = []
-    n_cyc = int(np.floor((t[-1] + 1e-9 * period) / period))
-    for k in range(n_cyc):
-        t0 = k * period
-        xs = np.interp([t0, t0 + stroke_end * period, t0 + period], t, x)
-        m = (t >= t0 + drift_from * period - 1e-9 * period) & (t <= t0 + period + 1e-9 * period)
-        ms = (t >= t0 - 1e-9 * period) & (t <= t0 + stroke_end * period + 1e-9 * period)
-        drift = float(np.polyfit(t[m], x[m], 1)[0]) if m.sum() >= 2 else float("nan")
-        v = np.gradient(x[ms], t[ms]) if ms.sum() >= 2 else np.zeros(1)
-        out.append({"cycle": k + 1, "swim": float(xs[2] - xs[0]), "stroke": float(xs[1] - xs[0]),
-                    "coast": float(xs[2] - xs[1]), "drift_speed": drift,
-                    "peak_forward": float(v.max()), "peak_backward": float(v.min())})
-    return out
+    return stroke_and_drift(t, x, period, stroke_fraction=stroke_end, drift_from=drift_from)
 
 
 def point_history(row: dict):

@@ -6,7 +6,8 @@ measured on the meridional half ``(r, z)`` of a body of revolution:
 * centroid: the volume-weighted mean of the node heights with the measure of revolution,
   ``w_a = sum_{e ∋ a} A_e R_c / 3`` (the lumped ``2 pi r dA``), in the reference configuration;
   ``swim_distance_axial`` = its z-displacement (m, positive = apex first = forward, +z),
-  ``swim_speed`` = |displacement| / t_end, ``swim_speed_axial``, ``swim_distance_per_cycle``;
+  ``swim_speed`` = |displacement| / t_end, ``swim_speed_axial``, ``swim_distance_per_cycle``,
+  ``swim_stroke_per_cycle``, ``swim_drift_speed_per_cycle``;
 * margin excursion ``e(t) = (r_m(t) - r_m(0)) / r`` of the margin's mid-wall node (the bell
   cannot rotate or move off its axis, so no rigid motion is removed); ``contraction_pct``,
   ``overshoot_pct``, ``hyperextension_pct`` exactly as in 3D (``MarginExtremes``).  The bell is
@@ -111,6 +112,7 @@ class AxisymmetricBellProbe(MarginExtremes):
         self._circulation_row(rows, out)
         if self.period and rows:
             out["swim_distance_per_cycle"] = self._per_cycle(rows, "swim_distance_axial")
+            self._stroke_and_drift(rows, out)
         return out
 
 

@@ -45,7 +45,10 @@ are in :mod:`ibfsi.bodies.bell_metrics`; this module schedules them and names th
 * ``swim_speed``: |centroid(t_end) - centroid(0)| / t_end (m/s), centroid the
   volume-weighted node mean; ``swim_distance_axial``: displacement along the rest
   axis (m, positive = apex first = forward); ``swim_speed_axial`` its mean rate;
-  ``swim_distance_per_cycle``: axial displacement over each activation period.
+  ``swim_distance_per_cycle``: axial displacement over each activation period;
+  ``swim_stroke_per_cycle``: its part in each period's first quarter (the pulse and the
+  recoil) and ``swim_drift_speed_per_cycle`` the drift speed over each period's last 40 %
+  (m/s; :func:`ibfsi.bodies.bell_metrics.stroke_and_drift`).
 * ``turn_angle_per_cycle_deg`` / ``axis_turn_per_cycle_deg``: change over each period.
 * Wave speed (``sector`` pattern): the displacement |x - X| of the margin nodes is
   recorded every ``probe_every`` steps.  With d_ref the peak displacement over the
@@ -149,6 +152,14 @@ class MarginExtremes(Probe):
         marks = [np.interp(k * self.period, ts, val) for k in range(self.cycles + 1)
                  if k * self.period <= ts[-1] + 1e-12]
         return [float(b - a) for a, b in zip(marks[:-1], marks[1:])]
+
+    def _stroke_and_drift(self, rows, out: dict):
+        """``swim_stroke_per_cycle`` (m) and ``swim_drift_speed_per_cycle`` (m/s) from the output
+        rows' ``swim_distance_axial`` (:func:`ibfsi.bodies.bell_metrics.stroke_and_drift`)."""
+        parts = bm.stroke_and_drift([r["t"] for r in rows], [r["swim_distance_axial"] for r in rows],
+                                    self.period, self.cycles)
+        out["swim_stroke_per_cycle"] = [c["stroke"] for c in parts]
+        out["swim_drift_speed_per_cycle"] = [c["drift_speed"] for c in parts]
 
     def _circulation_row(self, rows, out: dict):
         """The first output row at or after t_c: its time and circulations copied into ``out``;
@@ -307,6 +318,7 @@ class BellProbe(MarginExtremes):
             out["turn_angle_per_cycle_deg"] = self._per_cycle(rows, "turn_angle_deg")
             out["axis_turn_per_cycle_deg"] = self._per_cycle(rows, "axis_turn_deg")
             out["swim_distance_per_cycle"] = self._per_cycle(rows, "swim_distance_axial")
+            self._stroke_and_drift(rows, out)
         return out
 
 

@@ -12,6 +12,8 @@
   rest (2D section; 3D bell with a straight line vortex) reads Gamma on the side
   where it sits (within 3 %) and ~0 on the other; a vortex of the other sign,
   or one centred on the wall (inside the excluded shear-layer zone), reads ~0.
+* Stroke and drift: a history made of a net-zero stroke and a steady drift splits into
+  exactly those parts.
 """
 
 import math
@@ -174,3 +176,26 @@ def test_lamb_oseen_line_vortex_beside_the_3d_bell():
     print(f"3D line vortex Gamma = {gamma:.3e}: outside {meas['outside']:.4e}, inside {meas['inside']:.2e}")
     assert meas["outside"] == pytest.approx(gamma, rel=0.03)
     assert meas["inside"] < 0.01 * gamma
+
+
+def test_stroke_and_drift_splits_a_known_history():
+    """x(t) = a stroke A sin(2 pi t / 0.5) in each 2 s cycle's first 0.5 s (net 0), then a drift at
+    U = 0.7: the stroke comes back 0, the coast and the swim U x 1.5 s and the drift speed U, to
+    round-off (x is exactly linear over the last 0.8 s), the peak speeds +-2 pi A / 0.5 to the
+    centred differences' O(dt^2); ``cycles`` caps the count, and no whole cycle gives none."""
+    from ibfsi.bodies.bell_metrics import stroke_and_drift
+
+    A, T, U, dt = 1.2, 2.0, 0.7, 1e-3
+    t = np.arange(0, 3 * T + dt / 2, dt)
+    k = np.minimum(t // T, 2)
+    tau = np.where(t >= 3 * T - dt / 2, T, t - k * T)
+    x = 1.5 * U * k + np.where(tau <= 0.5, A * np.sin(2 * np.pi * tau / 0.5), U * (tau - 0.5))
+    parts = stroke_and_drift(t, x, T)
+    assert len(parts) == 3
+    for c in parts:
+        assert abs(c["stroke"]) < 1e-12 and abs(c["swim"] - 1.5 * U) < 1e-12
+        assert abs(c["coast"] - 1.5 * U) < 1e-12 and abs(c["drift_speed"] - U) < 1e-10
+        assert abs(c["peak_forward"] / (2 * np.pi * A / 0.5) - 1) < 1e-4
+        assert abs(c["peak_backward"] / (-2 * np.pi * A / 0.5) - 1) < 1e-4
+    assert len(stroke_and_drift(t, x, T, cycles=2)) == 2
+    assert stroke_and_drift(t[:100], x[:100], T) == []
