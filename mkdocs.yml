@@ -100,6 +100,7 @@ nav:
           - r/256 with the nodes h/4: axisymmetric/swim_spacing_axisymmetric_r256_h4.md
           - Three cycles at the finer node spacings: axisymmetric/swim_cycles_axisymmetric.md
           - The first cycle over the placements: axisymmetric/swim_placement_axisymmetric_stats.md
+          - The placement sweep (addendum 11): axisymmetric/swim_placement_axisymmetric.md
           - A shift and a shorter dt at r/64: axisymmetric/swim_sensitivity_axisymmetric.md
           - One per cent changes at r/64: axisymmetric/swim_conditioning_axisymmetric.md
           - One per cent of tension at r/128: axisymmetric/swim_conditioning_axisymmetric_r128.md

@@ -59,7 +59,8 @@ def load_points(sweep: Path) -> list[dict]:
                      "wall_s": s["wall_seconds"],
                      "point_density": float(case["body"].get("point_density", 1.0)),
                      "shift_cells": shift / hz, "tension_ratio": act.get("tension_ratio"),
-                     "viscosity": case.get("fluid", {}).get("viscosity"), "period": act.get("period", 2.0)})
+                     "viscosity": case.get("fluid", {}).get("viscosity"), "period": act.get("period", 2.0),
+                     "cycles": act.get("cycles")})
     return rows
 
 
@@ -112,13 +113,45 @@ def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
     return out
 
 
-def cycle_parts(t, x, period: float, stroke_end: float = 0.25, drift_from: float = 0.6) -> list[dict]:
+def cycle_parts(t, x, period: float, stroke_end: float = 0.25, drift_from: float = 0.6,
+                cycles: int | None = None) -> list[dict]:
     """Each whole cycle's stroke, coast, drift speed and peak speeds:
     :func:`ibfsi.bodies.bell_metrics.stroke_and_drift` (the runs of code 216fa53 predate it in
     the summary, so the table forms it from each point's diagnostics.csv)."""
     from ibfsi.bodies.bell_metrics import stroke_and_drift
 
-    return stroke_and_drift(t, x, period, stroke_fraction=stroke_end, drift_from=drift_from)
+    return stroke_and_drift(t, x, period, cycles=cycles, stroke_fraction=stroke_end, drift_from=drift_from)
+
+
+def drift_fit(first_cycles: list[tuple[float, float]]) -> dict:
+    """The least-squares line ``swim = a + b U_d`` through (U_d, swim) pairs, its correlation,
+    the residual sd (n - 2) and the swim's own sd (n - 1)."""
+    import numpy as np
+
+    u = np.array([p[0] for p in first_cycles], float)
+    y = np.array([p[1] for p in first_cycles], float)
+    b, a = np.polyfit(u, y, 1)
+    res = y - (a + b * u)
+    return {"n": len(u), "intercept": float(a), "slope": float(b), "corr": float(np.corrcoef(u, y)[0, 1]),
+            "residual_sd": float(np.sqrt(np.sum(res ** 2) / (len(u) - 2))), "sd": float(np.std(y, ddof=1))}
+
+
+def distinct_first_cycles(rows: list[dict]) -> list[tuple[dict, dict]]:
+    """(row, first cycle's parts) once per distinct first cycle: the same case run twice (addendum
+    9's three-cycle runs repeat the one-cycle points of addendum 5 through their first cycle, to
+    round-off) counts once, the first listed.  Two first cycles are the same if their swim and
+    drift speed agree to 1e-6 (of their unit)."""
+    seen, out = set(), []
+    for r in rows:
+        t, x = point_history(r)
+        parts = cycle_parts(t, x, r["period"], cycles=r["cycles"])
+        if not parts:
+            continue
+        key = (round(parts[0]["swim"], 6), round(parts[0]["drift_speed"], 6))
+        if key not in seen:
+            seen.add(key)
+            out.append((r, parts[0]))
+    return out
 
 
 def point_history(row: dict):
@@ -254,9 +287,8 @@ def drift_figure(rows: list[dict], path: Path):
     grids = sorted({round(r["r_over_dx"]) for r in rows})
     colour = {g: f"C{i}" for i, g in enumerate(grids)}
     seen = set()
-    for r in rows:
+    for r, c in distinct_first_cycles(rows):
         t, x = point_history(r)
-        c = cycle_parts(t, x, r["period"])[0]
         g = round(r["r_over_dx"])
         ax.plot(c["drift_speed"], c["swim"], "o", color=colour[g], label=None if g in seen else f"r/{g}")
         seen.add(g)
@@ -306,13 +338,20 @@ def main():
                  "|" + "---|" * 15]
         for r in rows:
             t, x = point_history(r)
-            for c in cycle_parts(t, x, r["period"]):
+            for c in cycle_parts(t, x, r["period"], cycles=r["cycles"]):
                 lines.append(f"| {r['sweep']}/{r['index']} | r/{r['r_over_dx']:.0f} | h/{r['point_density']:g} "
                              f"| {1e3 * r['dt']:.4g} | {r['shift_cells']:g} | {r['tension_ratio']:g} "
                              f"| {r['viscosity']:g} | {r['mu']:g} | {c['cycle']} | {c['swim']:+.3f} "
                              f"| {c['stroke']:+.3f} | {c['coast']:+.3f} | {c['drift_speed']:+.3f} "
                              f"| {0.75 * r['period'] * c['drift_speed']:+.3f} "
                              f"| {c['peak_forward']:+.2f} / {c['peak_backward']:+.2f} |")
+        fine = [(c["drift_speed"], c["swim"]) for r, c in distinct_first_cycles(rows) if r["r_over_dx"] >= 63.9]
+        if len(fine) > 2:
+            f = drift_fit(fine)
+            lines += ["", f"**The first cycle against its drift speed**, {f['n']} distinct runs at r/64 and finer "
+                      f"(a first cycle run twice counted once): swim = {f['intercept']:+.3f} mm + "
+                      f"{f['slope']:.3f} s x U_d, correlation {f['corr']:.3f}; residual sd {f['residual_sd']:.3f} mm "
+                      f"against the swim's own sd {f['sd']:.3f} mm."]
         drift_figure(rows, a.out / f"{a.drift}.png")
         lines += ["", f"![the first cycle's stroke and drift]({a.drift}.png)"]
         (a.out / f"{a.drift}.md").write_text("\n".join(lines) + "\n")

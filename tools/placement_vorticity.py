@@ -32,6 +32,15 @@ def nearest(snaps, t):
     return min(snaps, key=lambda s: abs(s[0] - t))
 
 
+def field(f: Path):
+    """(t, s, z, omega[z, s], body_s, body_z) of a snapshot, in mm, with z sorted increasing (the
+    runs write it wrapped about the centroid) and omega's rows permuted with it."""
+    with np.load(f) as d:
+        o = np.argsort(d["v"])
+        return (float(d["t"]), 1e3 * d["s"], 1e3 * d["v"][o], d["omega"][:, o].T,
+                1e3 * d["body_s"], 1e3 * d["body_v"])
+
+
 def label(run: Path) -> str:
     s = json.loads((run / "summary.json").read_text())
     per = s.get("swim_distance_per_cycle") or [s["swim_distance_axial"]]
@@ -57,14 +66,11 @@ def main():
     for i, run in enumerate(runs):
         snaps = snapshots(run)
         for j, t in enumerate(a.times):
-            tt, f = nearest(snaps, t)
-            with np.load(f) as d:
-                s, v, w = d["s"], d["v"], d["omega"]
-                o = np.argsort(v)
-                ax = axs[i, j]
-                im = ax.pcolormesh(1e3 * s, 1e3 * v[o], w[:, o].T, cmap="RdBu_r", vmin=-20, vmax=20,
-                                   shading="nearest")
-                ax.plot(1e3 * d["body_s"], 1e3 * d["body_v"], ",", color="k", alpha=0.3)
+            _, f = nearest(snaps, t)
+            tt, s, z, w, bs, bz = field(f)
+            ax = axs[i, j]
+            im = ax.pcolormesh(s, z, w, cmap="RdBu_r", vmin=-20, vmax=20, shading="nearest")
+            ax.plot(bs, bz, ",", color="k", alpha=0.3)
             ax.set_aspect("equal")
             ax.set_xlim(-w_mm, w_mm)
             ax.set_ylim(-w_mm, w_mm)

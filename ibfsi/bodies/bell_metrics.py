@@ -170,36 +170,37 @@ def stopping_circulations(u, grid, x, frame: BellFrame, radius: float, exclusion
 def stroke_and_drift(t, x, period: float, cycles: int | None = None, stroke_fraction: float = 0.25,
                      drift_from: float = 0.6) -> list[dict]:
     """Each whole cycle k (``t_k = k T``) of a swim history ``x(t)`` split into its stroke and
-    its coast, and the coast's drift speed:
+    its coast, and the coast's late drift speed:
 
         stroke_k = x(t_k + f_s T) - x(t_k),      coast_k = x(t_k + T) - x(t_k + f_s T),
         U_d,k = the least-squares slope of x over [t_k + f_d T, t_k + T],
 
     with ``f_s = stroke_fraction`` (0.25: the first 0.5 s of the shipped 2 s cycle, the pulse of
-    0.35 s and the recoil) and ``f_d = drift_from`` (0.6: the last 0.8 s).  Also the stroke's
-    peak forward and backward speeds (centred differences of the samples).  A coast that is a
-    steady drift gives ``coast_k ~ U_d,k (1 - f_s) T``.  With a nearly reciprocal stroke the
-    net of a cycle is mostly this drift (docs/axisymmetric/report.md, section 3).  x is
-    interpolated linearly between samples; ``cycles`` caps the count (default: every whole
-    cycle the samples cover); the units are x's and x's per unit of t."""
+    0.35 s and the recoil) and ``f_d = drift_from`` (0.6: the last 0.8 s).  Also the largest and
+    the smallest speed within the stroke, ``peak_forward`` and ``peak_backward`` (differences of
+    the samples, ``numpy.gradient``: centred inside, one-sided at the window's ends; both keep
+    their signs, so a stroke that never goes backward has ``peak_backward > 0``).  Where the
+    coast is a steady drift, ``coast_k ~ U_d,k (1 - f_s) T``.  x is interpolated linearly
+    between samples and taken as its first sample before it.  A cycle counts if it ends by the
+    last sample (to 1e-12, as the per-cycle displacements of the bell probes); ``cycles`` caps
+    the count.  The units are x's, and x's per unit of t."""
     t = np.asarray(t, float)
     x = np.asarray(x, float)
     if len(t) < 2 or period <= 0:
         return []
-    n_cyc = int(np.floor((t[-1] + 1e-9 * period) / period))
-    if cycles is not None:
-        n_cyc = min(n_cyc, cycles)
-    tol = 1e-9 * period
+    n_cyc = 0
+    while (n_cyc + 1) * period <= t[-1] + 1e-12 and (cycles is None or n_cyc < cycles):
+        n_cyc += 1
+    eps = 1e-9 * period
     out = []
     for k in range(n_cyc):
         t0 = k * period
         x0, xs, x1 = np.interp([t0, t0 + stroke_fraction * period, t0 + period], t, x)
-        late = (t >= t0 + drift_from * period - tol) & (t <= t0 + period + tol)
-        early = (t >= t0 - tol) & (t <= t0 + stroke_fraction * period + tol)
+        late = (t >= t0 + drift_from * period - eps) & (t <= t0 + period + eps)
+        early = (t >= t0 - eps) & (t <= t0 + stroke_fraction * period + eps)
         drift = float(np.polyfit(t[late], x[late], 1)[0]) if late.sum() >= 2 else float("nan")
         v = np.gradient(x[early], t[early]) if early.sum() >= 2 else np.array([float("nan")])
         out.append({"cycle": k + 1, "swim": float(x1 - x0), "stroke": float(xs - x0),
                     "coast": float(x1 - xs), "drift_speed": drift,
                     "peak_forward": float(np.max(v)), "peak_backward": float(np.min(v))})
     return out
-

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from axisymmetric_table import cycle_parts, placement_shift, placement_stats, point_history  # noqa: E402
+from axisymmetric_table import (cycle_parts, distinct_first_cycles, drift_fit, placement_shift,  # noqa: E402
+                                placement_stats, point_history)
 
 from tests.helpers import CASES  # noqa: E402
 
@@ -93,3 +94,32 @@ def test_cycle_parts_of_a_known_stroke_and_drift(tmp_path):
         w.writerows([[a, i, 1e-3 * b] for i, (a, b) in enumerate(zip(t[::100], x[::100]))])
     tt, xx = point_history({"dir": tmp_path})
     assert tt[5] == pytest.approx(t[500]) and xx[5] == pytest.approx(x[500], abs=1e-12)
+
+
+def test_drift_fit_recovers_a_known_line_and_duplicates_count_once(tmp_path):
+    """Points on swim = 0.1 + 1.2 U_d +- 0.05 (alternating): the fit returns the line, the
+    residual sd the scatter's (n - 2 normalised), the correlation below 1.  Two rows with the
+    same history (one run listed under two sweeps) count once; a different run does not."""
+    import csv
+
+    u = [-1.0, -0.5, 0.0, 0.5, 1.0, 1.5]
+    pts = [(x, 0.1 + 1.2 * x + (0.05 if i % 2 else -0.05)) for i, x in enumerate(u)]
+    f = drift_fit(pts)
+    assert f["n"] == 6 and 0.95 < f["corr"] < 1.0
+    assert f["slope"] == pytest.approx(1.2, abs=0.05) and f["intercept"] == pytest.approx(0.1, abs=0.05)
+    res = [y - (f["intercept"] + f["slope"] * x) for x, y in pts]
+    assert f["residual_sd"] == pytest.approx((sum(r * r for r in res) / 4) ** 0.5, rel=1e-12)
+
+    def run(name, drift):
+        d = tmp_path / name
+        d.mkdir()
+        with (d / "diagnostics.csv").open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["t", "swim_distance_axial"])
+            w.writerows([[0.02 * i, 1e-6 * drift * 0.02 * i] for i in range(101)])
+        return {"dir": d, "period": 2.0, "cycles": 1}
+
+    rows = [run("a", 0.5), run("b", 0.5), run("c", -0.3)]
+    got = distinct_first_cycles(rows)
+    assert [r["dir"].name for r, _ in got] == ["a", "c"]
+    assert got[1][1]["drift_speed"] == pytest.approx(-0.3e-3, rel=1e-9)   # mm/s from m

@@ -179,23 +179,40 @@ def test_lamb_oseen_line_vortex_beside_the_3d_bell():
 
 
 def test_stroke_and_drift_splits_a_known_history():
-    """x(t) = a stroke A sin(2 pi t / 0.5) in each 2 s cycle's first 0.5 s (net 0), then a drift at
-    U = 0.7: the stroke comes back 0, the coast and the swim U x 1.5 s and the drift speed U, to
-    round-off (x is exactly linear over the last 0.8 s), the peak speeds +-2 pi A / 0.5 to the
-    centred differences' O(dt^2); ``cycles`` caps the count, and no whole cycle gives none."""
+    """Three 2 s cycles sampled every 0.7607 ms (not aligned with the cycles' marks, as the 3D
+    runs' steps).  In each: a stroke A sin(2 pi tau / 0.5) over 0-0.5 s (net 0), then a curved
+    coast U s + B s^2 (0.7 - s) to 1.2 s (s = tau - 0.5), then a steady drift at U to the cycle's
+    end, with U = 2 pi A / 0.5, the speed the stroke starts and ends with, so x is C^1 throughout
+    (the coast's speed peaks at U + 0.163 B, above the stroke's U).  Known answers: stroke 0,
+    coast and swim 0.7 U + 0.8 U, drift speed U (the fit sees only the last 0.8 s, a line), and
+    the peak speeds +-U (the window is the stroke's only: over the whole cycle the coast's
+    U + 0.163 B would win).  Tolerance 1e-5 on the displacements: linear interpolation's error
+    is dt^2 max|x''| / 8 = 4e-6 (|x''| <= 2.8 B); taking the nearest sample instead would err by
+    up to dt/2 x U = 1e-3.  ``cycles`` caps the count; no whole cycle gives none."""
     from ibfsi.bodies.bell_metrics import stroke_and_drift
 
-    A, T, U, dt = 1.2, 2.0, 0.7, 1e-3
-    t = np.arange(0, 3 * T + dt / 2, dt)
-    k = np.minimum(t // T, 2)
-    tau = np.where(t >= 3 * T - dt / 2, T, t - k * T)
-    x = 1.5 * U * k + np.where(tau <= 0.5, A * np.sin(2 * np.pi * tau / 0.5), U * (tau - 0.5))
+    A, B, T, dt = 0.2, 20.0, 2.0, 7.607e-4
+    U = 2 * np.pi * A / 0.5
+    per_cycle = 0.7 * U + 0.8 * U
+
+    def x_cycle(tau):
+        s = tau - 0.5
+        return np.where(tau <= 0.5, A * np.sin(2 * np.pi * tau / 0.5),
+                        np.where(tau <= 1.2, U * s + B * s * s * (0.7 - s), 0.7 * U + U * (tau - 1.2)))
+
+    t = np.arange(0.0, 3 * T, dt)
+    k = np.floor(t / T)
+    x = k * per_cycle + x_cycle(t - k * T)
+    assert len(stroke_and_drift(t, x, T)) == 2   # the samples end just short of 3 T
+    t = np.append(t, 3 * T)
+    x = np.append(x, 3 * per_cycle)
     parts = stroke_and_drift(t, x, T)
     assert len(parts) == 3
     for c in parts:
-        assert abs(c["stroke"]) < 1e-12 and abs(c["swim"] - 1.5 * U) < 1e-12
-        assert abs(c["coast"] - 1.5 * U) < 1e-12 and abs(c["drift_speed"] - U) < 1e-10
-        assert abs(c["peak_forward"] / (2 * np.pi * A / 0.5) - 1) < 1e-4
-        assert abs(c["peak_backward"] / (-2 * np.pi * A / 0.5) - 1) < 1e-4
+        assert abs(c["stroke"]) < 1e-5
+        assert abs(c["coast"] - per_cycle) < 1e-5 and abs(c["swim"] - per_cycle) < 1e-5
+        assert abs(c["drift_speed"] - U) < 1e-9
+        assert abs(c["peak_forward"] / U - 1) < 1e-4
+        assert abs(c["peak_backward"] / -U - 1) < 1e-4
     assert len(stroke_and_drift(t, x, T, cycles=2)) == 2
     assert stroke_and_drift(t[:100], x[:100], T) == []

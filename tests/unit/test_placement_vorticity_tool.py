@@ -10,14 +10,14 @@ import numpy as np
 
 TOOL = Path(__file__).resolve().parents[2] / "tools" / "placement_vorticity.py"
 sys.path.insert(0, str(TOOL.parent))
-from placement_vorticity import nearest, snapshots  # noqa: E402
+from placement_vorticity import field, nearest, snapshots  # noqa: E402
 
 
 def fake_run(root: Path, swim: float) -> Path:
     run = root / "sweep" / "points" / "0000"
     (run / "snapshots").mkdir(parents=True)
     s = np.linspace(-0.04, 0.04, 16)
-    v = np.linspace(0.04, -0.04, 16)                 # not monotone increasing: the tool sorts it
+    v = np.roll(np.linspace(-0.04, 0.04, 16), 5)     # wrapped about the centroid, as the runs write it
     for i, t in enumerate((0.0, 0.5, 1.0)):
         np.savez(run / "snapshots" / f"snap_{i:08d}.npz", t=np.float64(t), s=s, v=v,
                  omega=np.outer(np.sin(40 * s), np.cos(40 * v)) * (1 + t), body_s=s[:4], body_v=v[:4])
@@ -31,6 +31,11 @@ def test_the_nearest_snapshot_and_a_figure(tmp_path):
     snaps = snapshots(a)
     assert [t for t, _ in snaps] == [0.0, 0.5, 1.0]
     assert nearest(snaps, 0.7)[0] == 0.5 and nearest(snaps, 0.8)[0] == 1.0
+    t, s, z, w, _, _ = field(snaps[1][1])
+    assert t == 0.5 and np.all(np.diff(z) > 0)           # z sorted, omega permuted with it
+    with np.load(snaps[1][1]) as d:
+        j = int(np.argmin(d["v"]))
+        assert np.array_equal(w[0], d["omega"][:, j])
     out = tmp_path / "fig.png"
     r = subprocess.run([sys.executable, str(TOOL), str(a), str(b), "--times", "0", "1", "--out", str(out)],
                        capture_output=True, text=True)

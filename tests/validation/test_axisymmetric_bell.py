@@ -42,17 +42,19 @@ def test_the_summary_splits_each_cycle_into_stroke_and_drift(tmp_path):
     """Two short cycles (period 0.05 s): the summary's ``swim_stroke_per_cycle`` and
     ``swim_drift_speed_per_cycle`` are :func:`~ibfsi.bodies.bell_metrics.stroke_and_drift` of the
     run's own diagnostics (the wiring; the split itself is checked on a known history in
-    tests/unit/test_bell_metrics.py), one value a cycle, beside ``swim_distance_per_cycle``."""
+    tests/unit/test_bell_metrics.py), one value a cycle, beside ``swim_distance_per_cycle``:
+    two, though the run goes on past the second cycle (``activation.cycles`` caps them)."""
     import csv
 
     from ibfsi.bodies.bell_metrics import stroke_and_drift
 
     s, sim = run_case("bell_swim_axisymmetric", tmp_path, **SMALL, **{
-        "time.t_end": 0.1, "output.diagnostics_every": 0.002, "activation.period": 0.05,
+        "time.t_end": 0.13, "output.diagnostics_every": 0.002, "activation.period": 0.05,
         "activation.rise": 0.01, "activation.release": 0.02, "activation.cycles": 2})
     assert s["status"] == "completed"
     rows = list(csv.DictReader((sim.out / "diagnostics.csv").open()))
-    parts = stroke_and_drift([float(r["t"]) for r in rows], [float(r["swim_distance_axial"]) for r in rows], 0.05)
+    parts = stroke_and_drift([float(r["t"]) for r in rows], [float(r["swim_distance_axial"]) for r in rows], 0.05,
+                             cycles=2)
     print("per cycle: swim", s["swim_distance_per_cycle"], "stroke", s["swim_stroke_per_cycle"],
           "drift speed", s["swim_drift_speed_per_cycle"])
     assert len(s["swim_stroke_per_cycle"]) == len(s["swim_drift_speed_per_cycle"]) == 2
