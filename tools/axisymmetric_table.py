@@ -162,6 +162,70 @@ def point_history(row: dict):
     return [a for a, _ in tx], [b for _, b in tx]
 
 
+def late_state(per_cycle: list[float], last: int = 3) -> dict:
+    """The late swim of docs/axisymmetric/criteria.md, addendum 17: S_late, the mean of the last
+    ``last`` cycles' swims, and whether they have **settled**: each within 20 % of S_late, or
+    within 0.3 (mm) of it when |S_late| < 1.5."""
+    v = per_cycle[-last:]
+    if len(v) < last:
+        return {"late": float("nan"), "settled": False}
+    m = sum(v) / len(v)
+    tol = 0.3 if abs(m) < 1.5 else 0.2 * abs(m)
+    return {"late": m, "settled": all(abs(x - m) <= tol for x in v)}
+
+
+def late_section(rows: list[dict]) -> list[str]:
+    """Addendum 17's table: each point's late swim and whether it settled, and per grid and node
+    spacing over its placements the mean, sd, SE and mean +- 2 SE of S_late."""
+    rows = [r for r in rows if len(r["swim_mm"]) >= 4]
+    if not rows:
+        return []
+    out = ["", "Late swim (docs/axisymmetric/criteria.md, addendum 17: S_late = the mean of the last three "
+           "cycles; settled if each lies within 20 % of it, or 0.3 mm when |S_late| < 1.5 mm):", "",
+           "| point | grid | nodes | shift (cells) | cycles | S_late (mm per cycle) | (mm/s) | settled |",
+           "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        ls = late_state(r["swim_mm"])
+        out.append(f"| {r['sweep']}/{r['index']} | r/{r['r_over_dx']:.0f} | h/{r['point_density']:g} "
+                   f"| {r['shift_cells']:g} | {len(r['swim_mm'])} | {ls['late']:+.3f} "
+                   f"| {ls['late'] / r['period']:+.3f} | {'yes' if ls['settled'] else 'no'} |")
+    late_rows = [dict(r, swim_mm=[late_state(r["swim_mm"])["late"]]) for r in rows]
+    groups = [g for g in placement_stats(late_rows) if len(g["values"]) > 1]
+    if groups:
+        out += ["", "| grid | nodes | placements | S_late per placement | mean | sd | SE | mean +- 2 SE | excludes 0 |",
+                "|---|---|---|---|---|---|---|---|---|"]
+        for g in groups:
+            lo, hi = g["interval"]
+            out.append(f"| r/{g['r_over_dx']:.0f} | h/{g['point_density']:g} | {len(g['values'])} "
+                       f"| {', '.join(f'{x:+.3f}' for x in g['values'])} | {g['mean']:+.3f} | {g['sd']:.3f} "
+                       f"| {g['se']:.3f} | {lo:+.3f} to {hi:+.3f} | {'yes' if g['excludes_zero'] else 'no'} |")
+    return out
+
+
+def cycles_figure(rows: list[dict], path: Path):
+    """Swim per cycle against the cycle, one line per point (runs of four cycles or more)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.8, 4.4))
+    for r in rows:
+        if len(r["swim_mm"]) < 4:
+            continue
+        k = list(range(1, len(r["swim_mm"]) + 1))
+        ax.plot(k, r["swim_mm"], "o-", ms=3,
+                label=f"r/{r['r_over_dx']:.0f}, nodes h/{r['point_density']:g}, raised {r['shift_cells']:g} cell")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("cycle")
+    ax.set_ylabel("swim in the cycle (mm, + forward)")
+    ax.set_title("axisymmetric bell, shipped pulse: swim per cycle over the run")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def richardson(values_coarse_to_fine: list[float]) -> dict:
     """Observed order and Richardson estimate from the last three values (h halving)."""
     if len(values_coarse_to_fine) < 3:
@@ -389,6 +453,11 @@ def main():
             continue
         lines = [f"# {sweep.name}", "", f"Completed points: {len(rows)} (tools/axisymmetric_table.py).", ""]
         lines += table(rows)
+        late = late_section(rows)
+        if late:
+            lines += late
+            cycles_figure(rows, a.out / f"{sweep.name}_cycles.png")
+            lines += ["", f"![swim per cycle over the run]({sweep.name}_cycles.png)"]
         if a.converge:
             lines += convergence(rows)
             figure(rows, a.out / f"{sweep.name}.png")

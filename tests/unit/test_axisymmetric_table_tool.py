@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from axisymmetric_table import (cycle_parts, distinct_first_cycles, drift_fit, placement_shift,  # noqa: E402
-                                placement_stats, point_history)
+from axisymmetric_table import (cycle_parts, distinct_first_cycles, drift_fit, late_state,  # noqa: E402
+                                placement_shift, placement_stats, point_history)
 
 from tests.helpers import CASES  # noqa: E402
 
@@ -123,3 +123,15 @@ def test_drift_fit_recovers_a_known_line_and_duplicates_count_once(tmp_path):
     got = distinct_first_cycles(rows)
     assert [r["dir"].name for r, _ in got] == ["a", "c"]
     assert got[1][1]["drift_speed"] == pytest.approx(-0.3e-3, rel=1e-9)   # mm/s from m
+
+
+def test_late_state_by_addendum_17s_rule():
+    """S_late is the mean of the last three cycles; settled if each lies within 20 % of it, or
+    within 0.3 mm when |S_late| < 1.5 mm."""
+    a = late_state([1.0, -2.0, 5.0, 9.0, 10.0, 11.0])
+    assert a["late"] == pytest.approx(10.0) and a["settled"]            # within 2 of 10
+    assert not late_state([9.0, 10.0, 13.0])["settled"]                   # 13 is 2.33 from 10.67
+    b = late_state([0.1, 0.3, 0.5])
+    assert b["late"] == pytest.approx(0.3) and b["settled"]              # within 0.3 mm of 0.3
+    assert not late_state([0.0, 0.3, 0.9])["settled"]                    # 0.9 is 0.5 from 0.4
+    assert not late_state([1.0, 2.0])["settled"]                         # fewer than three cycles
