@@ -113,16 +113,6 @@ def placement_stats(rows: list[dict], cycle: int = 0) -> list[dict]:
     return out
 
 
-def cycle_parts(t, x, period: float, stroke_end: float = 0.25, drift_from: float = 0.6,
-                cycles: int | None = None) -> list[dict]:
-    """Each whole cycle's stroke, coast, drift speed and peak speeds:
-    :func:`ibfsi.bodies.bell_metrics.stroke_and_drift` (the runs of code 216fa53 predate it in
-    the summary, so the table forms it from each point's diagnostics.csv)."""
-    from ibfsi.bodies.bell_metrics import stroke_and_drift
-
-    return stroke_and_drift(t, x, period, cycles=cycles, stroke_fraction=stroke_end, drift_from=drift_from)
-
-
 def drift_fit(first_cycles: list[tuple[float, float]]) -> dict:
     """The least-squares line ``swim = a + b U_d`` through (U_d, swim) pairs, its correlation,
     the residual sd (n - 2) and the swim's own sd (n - 1)."""
@@ -136,21 +126,24 @@ def drift_fit(first_cycles: list[tuple[float, float]]) -> dict:
             "residual_sd": float(np.sqrt(np.sum(res ** 2) / (len(u) - 2))), "sd": float(np.std(y, ddof=1))}
 
 
-def distinct_first_cycles(rows: list[dict]) -> list[tuple[dict, dict]]:
-    """(row, first cycle's parts) once per distinct first cycle: the same case run twice (addendum
-    9's three-cycle runs repeat the one-cycle points of addendum 5 through their first cycle, to
-    round-off) counts once, the first listed.  Two first cycles are the same if their swim and
-    drift speed agree to 1e-6 (of their unit)."""
+def distinct_first_cycles(rows: list[dict], histories: list | None = None) -> list[tuple[dict, dict, tuple]]:
+    """(row, first cycle's parts, (t, x) history) once per distinct first cycle: the same case run
+    twice (addendum 9's three-cycle runs repeat the one-cycle points of addendum 5 through their
+    first cycle, to round-off) counts once, the first listed.  Two first cycles are the same if
+    their swim and drift speed agree to 1e-6 (of their unit).  ``histories``: the rows'
+    :func:`point_history`, if already read."""
+    from ibfsi.bodies.bell_metrics import stroke_and_drift
+
     seen, out = set(), []
-    for r in rows:
-        t, x = point_history(r)
-        parts = cycle_parts(t, x, r["period"], cycles=r["cycles"])
+    for i, r in enumerate(rows):
+        t, x = point_history(r) if histories is None else histories[i]
+        parts = stroke_and_drift(t, x, r["period"], cycles=r["cycles"])
         if not parts:
             continue
         key = (round(parts[0]["swim"], 6), round(parts[0]["drift_speed"], 6))
         if key not in seen:
             seen.add(key)
-            out.append((r, parts[0]))
+            out.append((r, parts[0], (t, x)))
     return out
 
 
@@ -337,8 +330,9 @@ def placement_figure(groups: list[dict], path: Path):
     plt.close(fig)
 
 
-def drift_figure(rows: list[dict], path: Path):
-    """Left: the first cycle's swim against its drift speed U_d, every point, one colour per grid.
+def drift_figure(distinct: list[tuple[dict, dict, tuple]], path: Path):
+    """From :func:`distinct_first_cycles`.  Left: the first cycle's swim against its drift speed
+    U_d, every distinct run, one colour per grid.
     Right: the first cycle's swim history of every point at r/64 and finer with the nodes h/4
     (placements and 1 % changes alike), one colour per grid: the histories agree through the
     stroke and fan out in the coast."""
@@ -348,11 +342,10 @@ def drift_figure(rows: list[dict], path: Path):
     import matplotlib.pyplot as plt
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.4))
-    grids = sorted({round(r["r_over_dx"]) for r in rows})
+    grids = sorted({round(r["r_over_dx"]) for r, _, _ in distinct})
     colour = {g: f"C{i}" for i, g in enumerate(grids)}
     seen = set()
-    for r, c in distinct_first_cycles(rows):
-        t, x = point_history(r)
+    for r, c, (t, x) in distinct:
         g = round(r["r_over_dx"])
         ax.plot(c["drift_speed"], c["swim"], "o", color=colour[g], label=None if g in seen else f"r/{g}")
         seen.add(g)
@@ -387,36 +380,39 @@ def main():
     ap.add_argument("--placement", metavar="NAME", help="pool the sweeps' points and write NAME.md: the first "
                     "cycle's mean, sd and range over the bell's placements per grid and node spacing")
     ap.add_argument("--drift", metavar="NAME", help="pool the sweeps' points and write NAME.md: each cycle's "
-                    "stroke, coast and drift speed (cycle_parts), and NAME.png")
+                    "stroke, coast and drift speed (ibfsi.bodies.bell_metrics.stroke_and_drift), and NAME.png")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     if a.drift:
+        from ibfsi.bodies.bell_metrics import stroke_and_drift
+
         rows = [r for sweep in a.sweeps for r in load_points(sweep.expanduser())]
+        histories = [point_history(r) for r in rows]     # each diagnostics.csv read once
         lines = [f"# {a.drift}", "", "Each cycle of each point split into its stroke (the first quarter of the "
                  "cycle: 0-0.5 s, the pulse and the recoil) and its coast (the rest), with the drift speed U_d "
                  "(the least-squares slope of the swim over the last 0.8 s of the cycle) and the stroke's peak "
-                 "speeds (tools/axisymmetric_table.py --drift; `cycle_parts`). Swim in mm (+ forward), speeds "
+                 "speeds (tools/axisymmetric_table.py --drift; `ibfsi.bodies.bell_metrics.stroke_and_drift`). Swim in mm (+ forward), speeds "
                  "in mm/s. Shift: the bell raised by that many cells above its default centre.", "",
                  "| point | grid | nodes | dt (ms) | shift (cells) | tension ratio | viscosity (Pa s) | mu (Pa) "
                  "| cycle | swim | stroke | coast | drift speed U_d | U_d x 0.75 T | peak speeds in the stroke |",
                  "|" + "---|" * 15]
-        for r in rows:
-            t, x = point_history(r)
-            for c in cycle_parts(t, x, r["period"], cycles=r["cycles"]):
+        for r, (t, x) in zip(rows, histories):
+            for c in stroke_and_drift(t, x, r["period"], cycles=r["cycles"]):
                 lines.append(f"| {r['sweep']}/{r['index']} | r/{r['r_over_dx']:.0f} | h/{r['point_density']:g} "
                              f"| {1e3 * r['dt']:.4g} | {r['shift_cells']:g} | {r['tension_ratio']:g} "
                              f"| {r['viscosity']:g} | {r['mu']:g} | {c['cycle']} | {c['swim']:+.3f} "
                              f"| {c['stroke']:+.3f} | {c['coast']:+.3f} | {c['drift_speed']:+.3f} "
                              f"| {0.75 * r['period'] * c['drift_speed']:+.3f} "
                              f"| {c['peak_forward']:+.2f} / {c['peak_backward']:+.2f} |")
-        fine = [(c["drift_speed"], c["swim"]) for r, c in distinct_first_cycles(rows) if r["r_over_dx"] >= 63.9]
+        distinct = distinct_first_cycles(rows, histories)
+        fine = [(c["drift_speed"], c["swim"]) for r, c, _ in distinct if r["r_over_dx"] >= 63.9]
         if len(fine) > 2:
             f = drift_fit(fine)
             lines += ["", f"**The first cycle against its drift speed**, {f['n']} distinct runs at r/64 and finer "
                       f"(a first cycle run twice counted once): swim = {f['intercept']:+.3f} mm + "
                       f"{f['slope']:.3f} s x U_d, correlation {f['corr']:.3f}; residual sd {f['residual_sd']:.3f} mm "
                       f"against the swim's own sd {f['sd']:.3f} mm."]
-        drift_figure(rows, a.out / f"{a.drift}.png")
+        drift_figure(distinct, a.out / f"{a.drift}.png")
         lines += ["", f"![the first cycle's stroke and drift]({a.drift}.png)"]
         (a.out / f"{a.drift}.md").write_text("\n".join(lines) + "\n")
         print("\n".join(lines))

@@ -8,8 +8,10 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from axisymmetric_table import (cycle_parts, distinct_first_cycles, drift_fit, late_state,  # noqa: E402
-                                placement_shift, placement_stats, point_history)
+from axisymmetric_table import (distinct_first_cycles, drift_fit, late_state, placement_shift,  # noqa: E402
+                                placement_stats, point_history)
+
+from ibfsi.bodies.bell_metrics import stroke_and_drift  # noqa: E402
 
 from tests.helpers import CASES  # noqa: E402
 
@@ -59,7 +61,7 @@ def test_placement_shift_of_a_case():
     assert placement_shift(case) == pytest.approx(1.5625e-4, abs=1e-15)
 
 
-def test_cycle_parts_of_a_known_stroke_and_drift(tmp_path):
+def test_the_drift_table_splits_a_known_history_and_reads_it_back(tmp_path):
     """Two 2 s cycles of x(t): a back-and-forth stroke A sin(2 pi t / 0.5) over each cycle's first
     0.5 s (net 0), then a steady drift at U_k (0.7, then -0.4 mm/s): the stroke comes back 0,
     the coast U_k x 1.5 s and the drift speed U_k, to the samples' round-off (x is exactly linear
@@ -79,7 +81,7 @@ def test_cycle_parts_of_a_known_stroke_and_drift(tmp_path):
         tau = ti - k * T
         base = 1.5 * U[0] if k == 1 else 0.0
         x[i] = base + (A * math.sin(2 * math.pi * tau / 0.5) if tau <= 0.5 else U[k] * (tau - 0.5))
-    parts = cycle_parts(t, x, T)
+    parts = stroke_and_drift(t, x, T)
     assert [c["cycle"] for c in parts] == [1, 2]
     for c, u in zip(parts, U):
         assert c["stroke"] == pytest.approx(0.0, abs=1e-12)
@@ -121,7 +123,7 @@ def test_drift_fit_recovers_a_known_line_and_duplicates_count_once(tmp_path):
 
     rows = [run("a", 0.5), run("b", 0.5), run("c", -0.3)]
     got = distinct_first_cycles(rows)
-    assert [r["dir"].name for r, _ in got] == ["a", "c"]
+    assert [r["dir"].name for r, _, _ in got] == ["a", "c"]
     assert got[1][1]["drift_speed"] == pytest.approx(-0.3e-3, rel=1e-9)   # mm/s from m
 
 
