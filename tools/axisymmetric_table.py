@@ -58,10 +58,18 @@ def load_points(sweep: Path) -> list[dict]:
                      "min_J": s["min_J"], "circulation": s.get("circulation_outside"),
                      "wall_s": s["wall_seconds"],
                      "point_density": float(case["body"].get("point_density", 1.0)),
-                     "shift_cells": shift / hz, "tension_ratio": act.get("tension_ratio"),
+                     "shift_cells": cell_fraction(shift / hz), "tension_ratio": act.get("tension_ratio"),
                      "viscosity": case.get("fluid", {}).get("viscosity"), "period": act.get("period", 2.0),
                      "cycles": act.get("cycles")})
     return rows
+
+
+def cell_fraction(cells: float) -> float:
+    """A shift in cells reduced to ``[0, 1)``: z is periodic, so a shift by whole cells maps the
+    grid onto itself and only the placement inside a cell is a difference (a box of another
+    ``L_z`` has another default centre, and the same ``body.center`` is then whole cells away)."""
+    f = cells - math.floor(cells + 1e-9)
+    return 0.0 if abs(f) < 1e-9 or abs(f - 1.0) < 1e-9 else f
 
 
 def placement_shift(case: dict) -> float:

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from axisymmetric_table import (distinct_first_cycles, drift_fit, late_state, placement_shift,  # noqa: E402
+from axisymmetric_table import (cell_fraction, distinct_first_cycles, drift_fit, late_state, placement_shift,  # noqa: E402
                                 placement_stats, point_history)
 
 from ibfsi.bodies.bell_metrics import stroke_and_drift  # noqa: E402
@@ -137,3 +137,11 @@ def test_late_state_by_addendum_17s_rule():
     assert b["late"] == pytest.approx(0.3) and b["settled"]              # within 0.3 mm of 0.3
     assert not late_state([0.0, 0.3, 0.9])["settled"]                    # 0.9 is 0.5 from 0.4
     assert not late_state([1.0, 2.0])["settled"]                         # fewer than three cycles
+
+
+def test_cell_fraction_keeps_the_placement_inside_a_cell():
+    """z is periodic: a shift by whole cells is the same placement (another L_z's default centre
+    puts the same body.center whole cells away), so only the fraction in [0, 1) is reported."""
+    cf = cell_fraction
+    assert cf(-128.0) == 0.0 and cf(0.0) == 0.0 and cf(3.0 - 1e-12) == 0.0
+    assert abs(cf(0.25) - 0.25) < 1e-12 and abs(cf(-0.5) - 0.5) < 1e-12 and abs(cf(2.75) - 0.75) < 1e-12
