@@ -68,8 +68,8 @@ def cell_fraction(cells: float) -> float:
     """A shift in cells reduced to ``[0, 1)``: z is periodic, so a shift by whole cells maps the
     grid onto itself and only the placement inside a cell is a difference (a box of another
     ``L_z`` has another default centre, and the same ``body.center`` is then whole cells away)."""
-    f = cells - math.floor(cells + 1e-9)
-    return 0.0 if abs(f) < 1e-9 or abs(f - 1.0) < 1e-9 else f
+    f = cells - math.floor(cells + 1e-9)          # in [-1e-9, 1 - 1e-9)
+    return 0.0 if abs(f) < 1e-9 else f
 
 
 def placement_shift(case: dict) -> float:

@@ -142,6 +142,6 @@ def test_late_state_by_addendum_17s_rule():
 def test_cell_fraction_keeps_the_placement_inside_a_cell():
     """z is periodic: a shift by whole cells is the same placement (another L_z's default centre
     puts the same body.center whole cells away), so only the fraction in [0, 1) is reported."""
-    cf = cell_fraction
-    assert cf(-128.0) == 0.0 and cf(0.0) == 0.0 and cf(3.0 - 1e-12) == 0.0
-    assert abs(cf(0.25) - 0.25) < 1e-12 and abs(cf(-0.5) - 0.5) < 1e-12 and abs(cf(2.75) - 0.75) < 1e-12
+    assert cell_fraction(-128.0) == 0.0 and cell_fraction(0.0) == 0.0 and cell_fraction(3.0 - 1e-12) == 0.0
+    assert abs(cell_fraction(0.25) - 0.25) < 1e-12 and abs(cell_fraction(-0.5) - 0.5) < 1e-12
+    assert abs(cell_fraction(2.75) - 0.75) < 1e-12
