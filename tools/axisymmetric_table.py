@@ -33,35 +33,39 @@ R_BELL = 0.02
 
 
 def load_points(sweep: Path) -> list[dict]:
-    rows = []
-    for p in sorted((sweep / "points").iterdir()):
-        f = p / "summary.json"
-        if not f.exists():
-            continue
-        s = json.loads(f.read_text())
-        if s.get("status") != "completed":
-            continue
-        case = tomllib.loads((p / "case.toml").read_text())
-        g = case["grid"]
-        nr = g["cells"][0]
-        h = g["length"][0] / nr
-        per = s.get("swim_distance_per_cycle") or [s["swim_distance_axial"]]
-        act = case["activation"]
-        hz = g["length"][1] / g["cells"][1]
-        shift = placement_shift(case)
-        rows.append({"sweep": sweep.name, "index": p.name, "dir": p, "cells": g["cells"],
-                     "r_over_dx": R_BELL / h, "box": g["length"], "dt": s["dt"],
-                     "mu": case["material"]["shear_modulus"], "rise": act["rise"], "hold": act["hold"],
-                     "release": act["release"],
-                     "swim_mm": [1e3 * v for v in per], "contraction_pct": s["contraction_pct"],
-                     "hyperextension_pct": s["hyperextension_pct"], "overshoot_pct": s["overshoot_pct"],
-                     "min_J": s["min_J"], "circulation": s.get("circulation_outside"),
-                     "wall_s": s["wall_seconds"],
-                     "point_density": float(case["body"].get("point_density", 1.0)),
-                     "shift_cells": cell_fraction(shift / hz), "tension_ratio": act.get("tension_ratio"),
-                     "viscosity": case.get("fluid", {}).get("viscosity"), "period": act.get("period", 2.0),
-                     "cycles": act.get("cycles")})
-    return rows
+    """The completed points of a sweep directory (SWEEP/points/NNNN/)."""
+    rows = [load_point(p, sweep.name) for p in sorted((sweep / "points").iterdir())]
+    return [r for r in rows if r is not None]
+
+
+def load_point(p: Path, sweep_name: str | None = None) -> dict | None:
+    """One run directory (summary.json, case.toml) as a table row; None unless completed."""
+    f = p / "summary.json"
+    if not f.exists():
+        return None
+    s = json.loads(f.read_text())
+    if s.get("status") != "completed":
+        return None
+    case = tomllib.loads((p / "case.toml").read_text())
+    g = case["grid"]
+    nr = g["cells"][0]
+    h = g["length"][0] / nr
+    per = s.get("swim_distance_per_cycle") or [s["swim_distance_axial"]]
+    act = case["activation"]
+    hz = g["length"][1] / g["cells"][1]
+    shift = placement_shift(case)
+    return {"sweep": sweep_name or p.parent.name, "index": p.name, "dir": p, "cells": g["cells"],
+            "r_over_dx": R_BELL / h, "box": g["length"], "dt": s["dt"],
+            "mu": case["material"]["shear_modulus"], "rise": act["rise"], "hold": act["hold"],
+            "release": act["release"],
+            "swim_mm": [1e3 * v for v in per], "contraction_pct": s["contraction_pct"],
+            "hyperextension_pct": s["hyperextension_pct"], "overshoot_pct": s["overshoot_pct"],
+            "min_J": s["min_J"], "circulation": s.get("circulation_outside"),
+            "wall_s": s["wall_seconds"],
+            "point_density": float(case["body"].get("point_density", 1.0)),
+            "shift_cells": cell_fraction(shift / hz), "tension_ratio": act.get("tension_ratio"),
+            "viscosity": case.get("fluid", {}).get("viscosity"), "period": act.get("period", 2.0),
+            "cycles": act.get("cycles")}
 
 
 def cell_fraction(cells: float) -> float:
@@ -175,6 +179,63 @@ def late_state(per_cycle: list[float], last: int = 3) -> dict:
     return {"late": m, "settled": all(abs(x - m) <= tol for x in v)}
 
 
+def long_state(per_cycle: list[float], first: int = 11, last: int = 20) -> dict:
+    """The long-window swim of docs/axisymmetric/criteria.md, addendum 23: S_long, the mean swim
+    per cycle over cycles ``first``..``last`` (1-based), its sd (n - 1) and standard error
+    sd / sqrt(n). NaN when the run has fewer than ``last`` cycles."""
+    v = per_cycle[first - 1:last]
+    n = last - first + 1
+    if len(v) < n:
+        return {"long": float("nan"), "sd": float("nan"), "se": float("nan"), "n": len(v)}
+    m = sum(v) / n
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1))
+    return {"long": m, "sd": sd, "se": sd / math.sqrt(n), "n": n}
+
+
+def dt_verdict(s_half: float, s_full: float) -> str:
+    """Addendum 23's rule for the time step over the long window: "dt does not move the
+    long-window swim" if |S(dt/2) - S(dt)| < 0.3 mm, "within 20 %" if S(dt/2) / S(dt) lies in
+    0.8-1.25, else "the time step sets the size over cycles 11-20"."""
+    if abs(s_half - s_full) < 0.3:
+        return "dt does not move the long-window swim"
+    if s_full != 0 and 0.8 <= s_half / s_full <= 1.25:
+        return "within 20 %"
+    return "the time step sets the size over cycles 11-20"
+
+
+def long_section(rows: list[dict], references: dict[str, dict] | None = None) -> list[str]:
+    """Addendum 23's table: per point S_long (cycles 11-20) with sd and SE, S_late over cycles
+    18-20 and its settled flag, the reproduction check of the first ten cycles against a reference
+    run (largest |difference| per cycle), and, for two points that differ in dt by a factor 2,
+    the time-step verdict and whether addendum 21's verdict held on the long window."""
+    references = references or {}
+    out = ["| point | grid | nodes | dt (ms) | cycles | S_long 11-20 (mm per cycle) | sd | SE "
+           "| S_late 18-20 | settled | first ten cycles vs reference: largest difference (mm) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        L = long_state(r["swim_mm"])
+        late = late_state(r["swim_mm"][:20])
+        ref = references.get(f"{r['sweep']}/{r['index']}")
+        rep = ""
+        if ref is not None:
+            k = min(10, len(ref["swim_mm"]), len(r["swim_mm"]))
+            rep = (f"{max(abs(a - b) for a, b in zip(r['swim_mm'][:k], ref['swim_mm'][:k])):.3g} "
+                   f"(against {ref['sweep']}/{ref['index']})")
+        out.append(f"| {r['sweep']}/{r['index']} | r/{r['r_over_dx']:.0f} | h/{r['point_density']:g} "
+                   f"| {1e3 * r['dt']:.4g} | {len(r['swim_mm'])} | {L['long']:+.3f} | {L['sd']:.3f} "
+                   f"| {L['se']:.3f} | {late['late']:+.3f} | {'yes' if late['settled'] else 'no'} | {rep} |")
+    by_dt = sorted(rows, key=lambda r: r["dt"])
+    if len(by_dt) == 2 and abs(by_dt[1]["dt"] / by_dt[0]["dt"] - 2.0) < 1e-9:
+        half, full = (long_state(r["swim_mm"])["long"] for r in by_dt)
+        v = dt_verdict(half, full)
+        held = "held on the long window" if v.startswith("the time step sets") else "a window effect"
+        out += ["", f"**Time step over cycles 11-20** (addendum 23): S_long {half:+.3f} at dt "
+                f"{1e3 * by_dt[0]['dt']:.4g} ms against {full:+.3f} at {1e3 * by_dt[1]['dt']:.4g} ms: "
+                f"difference {half - full:+.3f} mm, ratio {half / full:.3f}: **{v}**. Addendum 21's verdict "
+                f"(\"the time step sets the size\", cycles 8-10): **{held}**."]
+    return out
+
+
 def late_section(rows: list[dict]) -> list[str]:
     """Addendum 17's table: each point's late swim and whether it settled, and per grid and node
     spacing over its placements the mean, sd, SE and mean +- 2 SE of S_late."""
@@ -216,7 +277,8 @@ def cycles_figure(rows: list[dict], path: Path):
             continue
         k = list(range(1, len(r["swim_mm"]) + 1))
         ax.plot(k, r["swim_mm"], "o-", ms=3,
-                label=f"r/{r['r_over_dx']:.0f}, nodes h/{r['point_density']:g}, raised {r['shift_cells']:g} cell")
+                label=f"r/{r['r_over_dx']:.0f}, nodes h/{r['point_density']:g}, dt {1e3 * r['dt']:.4g} ms, "
+                      f"raised {r['shift_cells']:g} cell")
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xlabel("cycle")
     ax.set_ylabel("swim in the cycle (mm, + forward)")
@@ -389,8 +451,37 @@ def main():
                     "cycle's mean, sd and range over the bell's placements per grid and node spacing")
     ap.add_argument("--drift", metavar="NAME", help="pool the sweeps' points and write NAME.md: each cycle's "
                     "stroke, coast and drift speed (ibfsi.bodies.bell_metrics.stroke_and_drift), and NAME.png")
+    ap.add_argument("--long", metavar="NAME", help="pool the sweeps' points and write NAME.md: addendum 23's "
+                    "long-window swim (cycles 11-20) per point and the time-step verdict")
+    ap.add_argument("--reference", nargs="*", default=[], metavar="SWEEP/INDEX=DIR", help="with --long: "
+                    "compare that point's first ten cycles with the run stored in DIR (a point directory)")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
+    if a.long:
+        rows = [r for sweep in a.sweeps for r in load_points(sweep.expanduser())]
+        refs = {}
+        for item in a.reference:
+            key, d = item.split("=", 1)
+            d = Path(d).expanduser()
+            refs[key] = load_point(d, d.name)
+            if refs[key] is None:
+                raise SystemExit(f"--reference {item}: {d} holds no completed run")
+        lines = [f"# {a.long}", "", "Twenty cycles at one grid (docs/axisymmetric/criteria.md, addenda 23-24; "
+                 "tools/axisymmetric_table.py --long). Swim in mm per cycle, + forward. S_long: the mean over "
+                 "cycles 11-20; SE = sd / sqrt(10), a lower bound (the cycles are correlated).", ""]
+        lines += long_section(rows, refs)
+        lines += ["", "| point | swim per cycle (mm) |", "|---|---|"]
+        lines += [f"| {r['sweep']}/{r['index']} | {', '.join(f'{x:+.3f}' for x in r['swim_mm'])} |" for r in rows]
+        cycles_figure(rows, a.out / f"{a.long}_cycles.png")
+        lines += ["", f"![swim per cycle over the run]({a.long}_cycles.png)"]
+        (a.out / f"{a.long}.md").write_text("\n".join(lines) + "\n")
+        for r in rows:
+            dst = a.out / "points" / f"{r['sweep']}_{r['index']}"
+            dst.mkdir(parents=True, exist_ok=True)
+            for name in ("summary.json", "case.toml", "diagnostics.csv"):
+                shutil.copy(r["dir"] / name, dst / name)
+        print("\n".join(lines))
+        return
     if a.drift:
         from ibfsi.bodies.bell_metrics import stroke_and_drift
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from axisymmetric_table import (cell_fraction, distinct_first_cycles, drift_fit, late_state, placement_shift,  # noqa: E402
-                                placement_stats, point_history)
+from axisymmetric_table import (cell_fraction, distinct_first_cycles, drift_fit, dt_verdict, late_state,  # noqa: E402
+                                long_section, long_state, placement_shift, placement_stats, point_history)
 
 from ibfsi.bodies.bell_metrics import stroke_and_drift  # noqa: E402
 
@@ -137,6 +137,42 @@ def test_late_state_by_addendum_17s_rule():
     assert b["late"] == pytest.approx(0.3) and b["settled"]              # within 0.3 mm of 0.3
     assert not late_state([0.0, 0.3, 0.9])["settled"]                    # 0.9 is 0.5 from 0.4
     assert not late_state([1.0, 2.0])["settled"]                         # fewer than three cycles
+
+
+def test_long_state_by_addendum_23s_rule():
+    """S_long is the mean of cycles 11-20 (1-based) with its sd (n - 1) and SE = sd / sqrt(10);
+    the first ten cycles do not enter it, and a run of fewer than twenty cycles gives NaN."""
+    per = [100.0] * 10 + [float(k) for k in range(1, 11)]                 # cycles 11-20 are 1..10
+    a = long_state(per)
+    assert a["long"] == pytest.approx(5.5) and a["n"] == 10
+    assert a["sd"] == pytest.approx(3.0276503540974917)                   # sd of 1..10, n - 1
+    assert a["se"] == pytest.approx(a["sd"] / 10 ** 0.5)
+    assert long_state(per[:19])["long"] != long_state(per[:19])["long"]   # NaN: cycle 20 missing
+
+
+def test_dt_verdict_by_addendum_23s_rule():
+    """|difference| < 0.3 mm: does not move; else ratio 0.8-1.25: within 20 %; else the time step
+    sets the size (the ratio is S(dt/2) / S(dt))."""
+    assert dt_verdict(5.2, 5.0).startswith("dt does not move")
+    assert dt_verdict(5.0, 4.5) == "within 20 %"                          # 0.5 mm apart, ratio 1.11
+    assert dt_verdict(3.194, 5.363).startswith("the time step sets")     # addendum 21's ratio 0.60
+    assert dt_verdict(-5.0, 5.0).startswith("the time step sets")        # opposite signs
+    assert dt_verdict(1.0, 0.0).startswith("the time step sets")         # no ratio from a zero
+
+
+def test_long_section_applies_the_rule_to_a_dt_pair_and_checks_reproduction():
+    """Two points at dt and dt/2: the verdict line names both S_long values; the reproduction
+    column gives the largest first-ten-cycle difference against the reference run."""
+    base = {"r_over_dx": 64.0, "point_density": 4.0}
+    full = dict(base, sweep="long", index="0000", dt=2.5e-4, swim_mm=[1.0] * 10 + [5.0] * 10)
+    half = dict(base, sweep="long_dt2", index="0000", dt=1.25e-4, swim_mm=[2.0] * 10 + [3.0] * 10)
+    ref = {"sweep": "ten", "index": "0002", "swim_mm": [1.0] * 9 + [1.25]}
+    text = "\n".join(long_section([full, half], {"long/0000": ref}))
+    assert "S_long +3.000 at dt 0.125 ms against +5.000 at 0.25 ms" in text
+    assert "the time step sets the size over cycles 11-20" in text and "held on the long window" in text
+    assert "| 0.25 (against ten/0002) |" in text
+    same = dict(half, swim_mm=[2.0] * 10 + [5.1] * 10)
+    assert "a window effect" in "\n".join(long_section([full, same]))
 
 
 def test_cell_fraction_keeps_the_placement_inside_a_cell():
