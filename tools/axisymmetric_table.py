@@ -203,15 +203,33 @@ def dt_verdict(s_half: float, s_full: float) -> str:
     return "the time step sets the size over cycles 11-20"
 
 
+def grid_verdict(s_fine: float, s_coarse: float, window: str = "cycles 11-20") -> str:
+    """Addendum 25's rule for two neighbouring grids: "reverses" if the signs differ; else
+    "within 20 %" if S(fine) / S(coarse) lies in 0.8-1.25; else "the grid sets the size"."""
+    if s_fine * s_coarse < 0:
+        return "reverses"
+    if s_coarse != 0 and 0.8 <= s_fine / s_coarse <= 1.25:
+        return "within 20 %"
+    return f"the grid sets the size over {window}"
+
+
+def long_sign(state: dict) -> str:
+    """Addendum 25: forward or backward if |S_long| > 2 SE, else "not given"."""
+    if not abs(state["long"]) > 2 * state["se"]:
+        return "not given"
+    return "forward" if state["long"] > 0 else "backward"
+
+
 def long_section(rows: list[dict], references: dict[str, dict] | None = None) -> list[str]:
-    """Addendum 23's table: per point S_long (cycles 11-20) with sd and SE, S_late over cycles
-    18-20 and its settled flag, the reproduction check of the first ten cycles against a reference
-    run (largest |difference| per cycle), and, for two points that differ in dt by a factor 2,
-    the time-step verdict and whether addendum 21's verdict held on the long window."""
+    """Addenda 23 and 25's tables: per point S_long (cycles 11-20) with sd, SE and its sign, S_late
+    over cycles 18-20 and its settled flag, the reproduction check of the first ten cycles against
+    a reference run (largest |difference| per cycle); for two points at one grid whose dt differ
+    by a factor 2, the time-step verdict; for neighbouring grids at one node spacing with dt
+    scaled with the cell, the grid verdict on cycles 11-20 beside the same rule on cycles 8-10."""
     references = references or {}
-    out = ["| point | grid | nodes | dt (ms) | cycles | S_long 11-20 (mm per cycle) | sd | SE "
+    out = ["| point | grid | nodes | dt (ms) | cycles | S_long 11-20 (mm per cycle) | sd | SE | sign "
            "| S_late 18-20 | settled | first ten cycles vs reference: largest difference (mm) |",
-           "|---|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         L = long_state(r["swim_mm"])
         late = late_state(r["swim_mm"][:20])
@@ -221,18 +239,44 @@ def long_section(rows: list[dict], references: dict[str, dict] | None = None) ->
             k = min(10, len(ref["swim_mm"]), len(r["swim_mm"]))
             rep = (f"{max(abs(a - b) for a, b in zip(r['swim_mm'][:k], ref['swim_mm'][:k])):.3g} "
                    f"(against {ref['sweep']}/{ref['index']})")
+        sign = long_sign(L) if L["n"] == 10 else ""
         out.append(f"| {r['sweep']}/{r['index']} | r/{r['r_over_dx']:.0f} | h/{r['point_density']:g} "
                    f"| {1e3 * r['dt']:.4g} | {len(r['swim_mm'])} | {L['long']:+.3f} | {L['sd']:.3f} "
-                   f"| {L['se']:.3f} | {late['late']:+.3f} | {'yes' if late['settled'] else 'no'} | {rep} |")
-    by_dt = sorted(rows, key=lambda r: r["dt"])
-    if len(by_dt) == 2 and abs(by_dt[1]["dt"] / by_dt[0]["dt"] - 2.0) < 1e-9:
-        half, full = (long_state(r["swim_mm"])["long"] for r in by_dt)
-        v = dt_verdict(half, full)
-        held = "held on the long window" if v.startswith("the time step sets") else "a window effect"
-        out += ["", f"**Time step over cycles 11-20** (addendum 23): S_long {half:+.3f} at dt "
-                f"{1e3 * by_dt[0]['dt']:.4g} ms against {full:+.3f} at {1e3 * by_dt[1]['dt']:.4g} ms: "
-                f"difference {half - full:+.3f} mm, ratio {half / full:.3f}: **{v}**. Addendum 21's verdict "
-                f"(\"the time step sets the size\", cycles 8-10): **{held}**."]
+                   f"| {L['se']:.3f} | {sign} | {late['late']:+.3f} | {'yes' if late['settled'] else 'no'} | {rep} |")
+    full = [r for r in rows if len(r["swim_mm"]) >= 20]
+    for a in full:
+        for b in full:
+            same = abs(a["r_over_dx"] - b["r_over_dx"]) < 1e-6 and a["point_density"] == b["point_density"]
+            if not (same and abs(b["dt"] / a["dt"] - 2.0) < 1e-9):
+                continue
+            half, whole = long_state(a["swim_mm"])["long"], long_state(b["swim_mm"])["long"]
+            v = dt_verdict(half, whole)
+            held = "held on the long window" if v.startswith("the time step sets") else "a window effect"
+            out += ["", f"**Time step over cycles 11-20** (addendum 23, r/{a['r_over_dx']:.0f}): S_long {half:+.3f} "
+                    f"at dt {1e3 * a['dt']:.4g} ms against {whole:+.3f} at {1e3 * b['dt']:.4g} ms: difference "
+                    f"{half - whole:+.3f} mm, ratio {half / whole:.3f}: **{v}**. Addendum 21's verdict "
+                    f"(\"the time step sets the size\", cycles 8-10): **{held}**."]
+    scaled = {}
+    for r in full:
+        key = (r["point_density"], round(r["dt"] * r["r_over_dx"], 9))
+        scaled.setdefault(key, []).append(r)
+    for (pd, _), group in scaled.items():
+        group = sorted(group, key=lambda r: r["r_over_dx"])
+        if len(group) < 2:
+            continue
+        out += ["", f"**Grid over cycles 11-20** (addendum 25; nodes h/{pd:g}, dt scaled with the cell), each "
+                "neighbouring pair by the same rule on cycles 11-20 (S_long) and on cycles 8-10 (S_late, "
+                "addendum 22's window):", "",
+                "| grids | S_long coarser, finer | ratio | cycles 11-20 | S_late 8-10 coarser, finer | cycles 8-10 "
+                "| addendum 22's verdict |", "|---|---|---|---|---|---|---|"]
+        for c, f in zip(group, group[1:]):
+            lc, lf = long_state(c["swim_mm"])["long"], long_state(f["swim_mm"])["long"]
+            sc, sf = late_state(c["swim_mm"][:10])["late"], late_state(f["swim_mm"][:10])["late"]
+            vl = grid_verdict(lf, lc)
+            vs = grid_verdict(sf, sc, "cycles 8-10")
+            held = "held on the long window" if vl.split(" over ")[0] == vs.split(" over ")[0] else "a window effect"
+            out.append(f"| r/{c['r_over_dx']:.0f}, r/{f['r_over_dx']:.0f} | {lc:+.3f}, {lf:+.3f} | {lf / lc:.3f} "
+                       f"| {vl} | {sc:+.3f}, {sf:+.3f} | {vs} | {held} |")
     return out
 
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from axisymmetric_table import (cell_fraction, distinct_first_cycles, drift_fit, dt_verdict, late_state,  # noqa: E402
-                                long_section, long_state, placement_shift, placement_stats, point_history)
+from axisymmetric_table import (cell_fraction, distinct_first_cycles, drift_fit, dt_verdict, grid_verdict,  # noqa: E402
+                                late_state, long_section, long_sign, long_state, placement_shift, placement_stats, point_history)
 
 from ibfsi.bodies.bell_metrics import stroke_and_drift  # noqa: E402
 
@@ -173,6 +173,32 @@ def test_long_section_applies_the_rule_to_a_dt_pair_and_checks_reproduction():
     assert "| 0.25 (against ten/0002) |" in text
     same = dict(half, swim_mm=[2.0] * 10 + [5.1] * 10)
     assert "a window effect" in "\n".join(long_section([full, same]))
+
+
+def test_grid_verdict_and_long_sign_by_addendum_25s_rule():
+    """Opposite signs reverse; else the finer / coarser ratio 0.8-1.25 is within 20 %; a sign
+    over the long window needs |S_long| > 2 SE."""
+    assert grid_verdict(5.0, -11.0) == "reverses"
+    assert grid_verdict(5.5, 5.0) == "within 20 %"
+    assert grid_verdict(13.4, 5.4).startswith("the grid sets the size")
+    assert long_sign({"long": 1.0, "se": 0.4}) == "forward"
+    assert long_sign({"long": -1.0, "se": 0.4}) == "backward"
+    assert long_sign({"long": 1.0, "se": 0.6}) == "not given"
+
+
+def test_long_section_compares_neighbouring_grids_on_both_windows():
+    """Grids at one node spacing with dt scaled with the cell are paired in order of the cell;
+    the verdict on cycles 11-20 is set beside the same rule on cycles 8-10."""
+    g48 = {"sweep": "g", "index": "0001", "r_over_dx": 48.0, "point_density": 4.0, "dt": 1 / 3 * 1e-3,
+           "swim_mm": [-10.0] * 20}
+    g64 = {"sweep": "l", "index": "0000", "r_over_dx": 64.0, "point_density": 4.0, "dt": 0.25e-3,
+           "swim_mm": [5.0] * 10 + [4.0] * 10}
+    g96 = {"sweep": "g", "index": "0000", "r_over_dx": 96.0, "point_density": 4.0, "dt": 1 / 6 * 1e-3,
+           "swim_mm": [13.0] * 10 + [4.4] * 10}
+    text = "\n".join(long_section([g96, g48, g64]))
+    assert "| r/48, r/64 | -10.000, +4.000 | -0.400 | reverses | -10.000, +5.000 | reverses | held on the long window |" in text
+    assert ("| r/64, r/96 | +4.000, +4.400 | 1.100 | within 20 % | +5.000, +13.000 "
+            "| the grid sets the size over cycles 8-10 | a window effect |") in text
 
 
 def test_cell_fraction_keeps_the_placement_inside_a_cell():
