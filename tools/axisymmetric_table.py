@@ -238,7 +238,7 @@ def long_section(rows: list[dict], references: dict[str, dict] | None = None) ->
         if ref is not None:
             k = min(10, len(ref["swim_mm"]), len(r["swim_mm"]))
             rep = (f"{max(abs(a - b) for a, b in zip(r['swim_mm'][:k], ref['swim_mm'][:k])):.3g} "
-                   f"(against {ref['sweep']}/{ref['index']})")
+                   f"(against {ref['dir'].name if 'dir' in ref else ref['sweep'] + '/' + ref['index']})")
         sign = long_sign(L) if L["n"] == 10 else ""
         out.append(f"| {r['sweep']}/{r['index']} | r/{r['r_over_dx']:.0f} | h/{r['point_density']:g} "
                    f"| {1e3 * r['dt']:.4g} | {len(r['swim_mm'])} | {L['long']:+.3f} | {L['sd']:.3f} "
@@ -510,7 +510,7 @@ def main():
             refs[key] = load_point(d, d.name)
             if refs[key] is None:
                 raise SystemExit(f"--reference {item}: {d} holds no completed run")
-        lines = [f"# {a.long}", "", "Twenty cycles at one grid (docs/axisymmetric/criteria.md, addenda 23-24; "
+        lines = [f"# {a.long}", "", "Twenty cycles (docs/axisymmetric/criteria.md, addenda 23-25; "
                  "tools/axisymmetric_table.py --long). Swim in mm per cycle, + forward. S_long: the mean over "
                  "cycles 11-20; SE = sd / sqrt(10), a lower bound (the cycles are correlated).", ""]
         lines += long_section(rows, refs)
