@@ -7,7 +7,9 @@ library.  ``init`` may be called again in the same
 process with other settings (arch, precision, threads); it resets Taichi first,
 so kernels compiled for the previous settings are recompiled on next use.  Taichi's
 start-up line and info messages are shown only with ``kernel_lib.verbose()``
-(``ibfsi run --verbose``); otherwise its log level is WARN.
+(``ibfsi run --verbose``); otherwise its log level is WARN.  ``init`` also holds the BLAS
+library to the same thread count (``_limit_blas``), so a run's round-off depends on its
+``backend.threads`` only, not on how it was started.
 """
 
 from __future__ import annotations
@@ -109,6 +111,7 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
         with contextlib.redirect_stdout(io.StringIO()):
             ti.init(**kwargs)
     _current = cfg
+    _limit_blas(threads or (os.cpu_count() or 1))
     if arch != "cpu" and arrays == "numpy":
         import warnings
 
@@ -118,6 +121,26 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
             "the device and back; expect it to be slower than arch = 'cpu' (the device-resident "
             "path is not built yet)", RuntimeWarning, stacklevel=2)
     return cfg
+
+
+def _limit_blas(n: int) -> None:
+    """Hold the BLAS library (OpenBLAS, MKL: dense solves, ``numpy.linalg.norm``, ``dot``) to
+    ``n`` threads, the run's ``backend.threads``, for the rest of the process.  A threaded BLAS
+    splits a reduction among its threads, so the thread count changes its round-off: without
+    this a run started by ``ibfsi run --threads 1`` (BLAS on every core) and the same run as a
+    sweep point (whose runner sets ``OPENBLAS_NUM_THREADS``) differ in the last bit of a norm
+    (``l2_error_u`` of the Taylor-Green case, 8.944583517493295e-05 against ...298e-05 on a
+    2-core AMD EPYC), and a resumed run is not bitwise the uninterrupted one."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(int(n), user_api="blas")
+
+
+def blas_threads() -> list[int]:
+    """The thread counts of the BLAS libraries loaded in this process (threadpoolctl)."""
+    from threadpoolctl import threadpool_info
+
+    return [int(d["num_threads"]) for d in threadpool_info() if d.get("user_api") == "blas"]
 
 
 def current() -> BackendConfig:

@@ -12,7 +12,9 @@
   SIGKILL) and run again: the point resumes from its checkpoint instead of starting over.
 
 Every resumed run must end bitwise equal to an uninterrupted run with the same threads (the
-kill-and-resume property of tests/validation/test_reliability.py).
+kill-and-resume property of tests/validation/test_reliability.py): Taichi's and the BLAS
+library's alike (``backend.init`` holds BLAS to ``backend.threads``; a threaded BLAS norm differs
+in its last bit with the thread count, tests/unit/test_blas_threads.py).
 """
 
 import errno
@@ -149,6 +151,7 @@ def test_lost_dask_worker_point_is_retried_and_resumed(tmp_path, uninterrupted):
     task = rundir.prepare(sweep, tmp_path / "dk", cases, threads=1)[0]
     payload = {k: v for k, v in task.items() if k != "point"}
     payload["dir"] = str(task["dir"])
+    payload["threads"] = 1      # as ibfsi.studies.sweep._to_run sets it (else the runner takes the worker's fair share)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         fut = client.submit(run_point, payload, pure=False)
