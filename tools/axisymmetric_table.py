@@ -486,6 +486,15 @@ def drift_figure(distinct: list[tuple[dict, dict, tuple]], path: Path):
     plt.close(fig)
 
 
+def copy_point_files(rows: list[dict], out: Path):
+    """Each point's summary.json, case.toml and diagnostics.csv to OUT/points/<sweep>_<index>/."""
+    for r in rows:
+        dst = out / "points" / f"{r['sweep']}_{r['index']}"
+        dst.mkdir(parents=True, exist_ok=True)
+        for name in ("summary.json", "case.toml", "diagnostics.csv"):
+            shutil.copy2(r["dir"] / name, dst / name)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweeps", nargs="+", type=Path)
@@ -519,11 +528,7 @@ def main():
         cycles_figure(rows, a.out / f"{a.long}_cycles.png")
         lines += ["", f"![swim per cycle over the run]({a.long}_cycles.png)"]
         (a.out / f"{a.long}.md").write_text("\n".join(lines) + "\n")
-        for r in rows:
-            dst = a.out / "points" / f"{r['sweep']}_{r['index']}"
-            dst.mkdir(parents=True, exist_ok=True)
-            for name in ("summary.json", "case.toml", "diagnostics.csv"):
-                shutil.copy(r["dir"] / name, dst / name)
+        copy_point_files(rows, a.out)
         print("\n".join(lines))
         return
     if a.drift:
@@ -612,11 +617,7 @@ def main():
                             r["box"][0], r["box"][1], r["dt"], r["mu"], r["rise"], r["hold"], r["release"],
                             " ".join(f"{v:.6f}" for v in r["swim_mm"]), r["contraction_pct"],
                             r["hyperextension_pct"], r["overshoot_pct"], r["min_J"], r["circulation"], r["wall_s"]])
-        for r in rows:
-            dst = a.out / "points" / f"{r['sweep']}_{r['index']}"
-            dst.mkdir(parents=True, exist_ok=True)
-            for name in ("summary.json", "case.toml", "diagnostics.csv"):
-                shutil.copy2(r["dir"] / name, dst / name)
+        copy_point_files(rows, a.out)
         print("\n".join(lines))
 
 
