@@ -288,7 +288,7 @@ class PenaltyCoupling:
         if self.core is not None and scheme != "implicit":
             raise ValueError("a rigid core uses the implicit coupling")
         self._layout()
-        self.X = self.targets(self.ga.q if self.ga is not None else None)
+        self.X = self.targets(getattr(self.ga, "q", None))
         dtype = backend.real_dtype()
         self.f = np.zeros(grid.vector_shape, dtype=dtype)
         self.f_drive = None
@@ -586,8 +586,8 @@ class PenaltyCoupling:
         # a held body's markers never move, so its G is set up once and applied every step: the
         # explicit inverse; a moving structure's is refreshed every few steps: the factor (SPDSolve)
         self.G = spd_inverse(A, overwrite=True) if self.held else SPDSolve(A)   # in A's own storage
-        DP = sp.diags(self.depth) @ self.P
-        self.K_imp = None if self.held else sp.csr_matrix(DP.T @ (self.G @ self.P.toarray()))
+        DP = sp.diags(self.depth) @ self.P if self.P is not None else None
+        self.K_imp = None if self.held or self.P is None else sp.csr_matrix(DP.T @ (self.G @ self.P.toarray()))
         self.X_mob = X.copy()
         self._mob_dt = dt
         self.mobility_updates += 1
@@ -684,25 +684,12 @@ class PenaltyCoupling:
         and one FFT pair."""
         from ..structure.integrator import NewtonDiverged
 
-        ga = self.ga
-        snap = (ga.q.copy(), ga.v.copy(), ga.a.copy(), ga.f_int.copy(), ga.t)
+        snap = self._structure_snapshot()
 
         def solve(c, restore):
             if restore:                              # back to the step's start
-                ga.q, ga.v, ga.a, ga.f_int = (x.copy() for x in snap[:4])
-                ga.t = snap[4]
-            Xt = X_tilde + c
-            if self.core is not None and self.core_turns:
-                ga.set_load(self._core_load(Xt))
-                ga.step(dt)
-                F = self.G @ (self._Y(ga.q) - Xt)
-            else:
-                r = self.P.T @ (self.depth * (self.G @ (Xt - self.y0)))
-                ga.set_penalty(self.K_imp, sp.csr_matrix(self.K_imp.shape), r, at_end=True)
-                ga.step(dt)
-                F = self.G @ (self.P @ ga.q + self.y0 - Xt)
-            self.F = F.reshape(-1, self.dim)
-            return F
+                self._structure_restore(snap)
+            return self._structure_solve(X_tilde + c, dt)
 
         c = np.zeros_like(X_tilde)
         self.tie_iterations = 0
@@ -734,6 +721,32 @@ class PenaltyCoupling:
         self.tie_iterations = -1
         return np.zeros_like(X_tilde)
 
+    # the structure's side of the tie solve (a subclass with another structure overrides these)
+    def _structure_snapshot(self):
+        ga = self.ga
+        return (ga.q.copy(), ga.v.copy(), ga.a.copy(), ga.f_int.copy(), ga.t)
+
+    def _structure_restore(self, snap) -> None:
+        ga = self.ga
+        ga.q, ga.v, ga.a, ga.f_int = (x.copy() for x in snap[:4])
+        ga.t = snap[4]
+
+    def _structure_solve(self, Xt, dt) -> np.ndarray:
+        """One structure step with the ties ``F = G (Y(q^{n+1}) - Xt)`` at its end; sets and
+        returns F (flat)."""
+        ga = self.ga
+        if self.core is not None and self.core_turns:
+            ga.set_load(self._core_load(Xt))
+            ga.step(dt)
+            F = self.G @ (self._Y(ga.q) - Xt)
+        else:
+            r = self.P.T @ (self.depth * (self.G @ (Xt - self.y0)))
+            ga.set_penalty(self.K_imp, sp.csr_matrix(self.K_imp.shape), r, at_end=True)
+            ga.step(dt)
+            F = self.G @ (self.P @ ga.q + self.y0 - Xt)
+        self.F = F.reshape(-1, self.dim)
+        return F
+
     def fluid_response(self, F, X, dt) -> np.ndarray:
         """``Mob_now F``: the markers' velocity (at X) from the linear Stokes step of the force F
         spread at X (its box mean removed as the coupling removes it), one FFT pair: the product
@@ -761,7 +774,7 @@ class PenaltyCoupling:
     def _end_step(self, X_new) -> None:
         self.X = X_new
         ga = self.ga
-        self.gap = float(np.max(np.linalg.norm(self.targets(ga.q if ga else None) - self.X, axis=1))) / self.h
+        self.gap = float(np.max(np.linalg.norm(self.targets(getattr(ga, "q", None)) - self.X, axis=1))) / self.h
 
     # ------------------------------------------------------------------ the step
     def step(self, state, t: float, dt: float, want_pressure: bool = False):

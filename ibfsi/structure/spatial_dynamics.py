@@ -117,6 +117,14 @@ class SpatialRodDynamics:
         cols = np.broadcast_to(base + np.arange(3)[None, None, :], (n, 3, 3))
         return sp.coo_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(6 * n, 6 * n)).tocsr()
 
+    def _round_off_floor(self) -> float:
+        """The internal forces' round-off: ``eps EA`` times the relative round-off of an
+        element's chord, ``eps (1 + |x|_max / l0_min)`` (positions stored in the box's
+        coordinates lose digits in their differences), and 10 for safety."""
+        rod = self.rod
+        chord = 1.0 + float(np.max(np.abs(rod.x))) / float(np.min(rod.l0))
+        return 10 * np.finfo(float).eps * float(np.max(rod.Cg)) * chord
+
     # ------------------------------------------------------------------ stepping
     def start(self, f_ext=None) -> None:
         """The consistent initial v' (the equations of motion at t = 0) and a_0 = v'_0."""
@@ -144,7 +152,7 @@ class SpatialRodDynamics:
             rf = r[self.free]
             scale = max(float(np.max(np.abs(rod.internal_force(body=True)[self.free]))),
                         float(np.max(np.abs((self.M @ vd)[self.free]))), 1e-300)
-            floor = 10 * np.finfo(float).eps * float(np.max(rod.Cg))    # the forces' round-off, ~eps EA
+            floor = self._round_off_floor()
             if np.max(np.abs(rf)) <= self.tol * scale + floor:
                 break
             if it == self.max_iter:
@@ -221,6 +229,8 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
         self.vz = np.zeros(self.nz)
         self.vdz = np.zeros(self.nz)
         self.az = np.zeros(self.nz)
+        self.load = None           # set_load: the ties' load on the bodies at the step's end
+        self.actuation = None      # a RodActuation: the rod's active resultants at time t
 
     # the map from the reduced unknowns to the rod's nodes
     def _L(self) -> sp.csr_matrix:
@@ -244,49 +254,113 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
         self.rod.x[0] = self.X + self.Rc @ self.o
         self.rod.R[0] = self.Rc @ self.D
 
-    def _residual_z(self, vdz, vz):
+    def _residual_z(self, vdz, vz, load=None):
+        """The reduced residual: ``L^T`` of the rod's, the core's own, and a load on the bodies
+        (nodes 0 .. n-1, then the core; body-frame moments) mapped the same way."""
         self.vz = vz                                 # (the accel map reads the core's Omega)
         r_full = self.residual(self._full(vdz, accel=True), self._full(vz))
+        if load is not None:
+            r_full = r_full + load[:-1].ravel()
         r = self._L().T @ r_full
         W = vz[3:6]
         r[:3] += self.m * vdz[:3]
         r[3:6] += self.Jc @ vdz[3:6] + np.cross(W, self.Jc @ W)
+        if load is not None:
+            r[:6] += load[-1]
         return r
 
-    def start(self, f_ext=None) -> None:
+    def _L_ext(self) -> sp.csr_matrix:
+        """From the reduced unknowns to every body's (the rod's nodes, then the core's six)."""
+        core = sp.hstack([sp.eye(6), sp.csr_matrix((6, self.nz - 6))])
+        return sp.vstack([self._L(), core], format="csr")
+
+    # ------------------------------------------------------------------ loads and drive
+    def set_load(self, load) -> None:
+        """``load(self) -> (f, K)``: a configuration-dependent load on the bodies at the step's
+        end, added to the residual as a restoring force (the penalty ties' ``J^T D G (Y - X~)``,
+        ibfsi.structure.frame_markers), ``f`` (n + 1, 6) with body-frame moments and ``K`` its
+        derivative along the body-frame update (6 (n + 1) square); None: none."""
+        self.load = load
+
+    def bodies(self):
+        """Every body's position and triad: the rod's nodes, then the core: ((n+1, 3), (n+1, 3, 3))."""
+        return (np.concatenate([self.rod.x, self.X[None]]),
+                np.concatenate([self.rod.R, self.Rc[None]]))
+
+    def state(self) -> dict:
+        """The dynamic state (copies), for :meth:`set_state` (a step retried, a checkpoint)."""
+        return {"x": self.rod.x.copy(), "R": self.rod.R.copy(), "X": self.X.copy(), "Rc": self.Rc.copy(),
+                "vz": self.vz.copy(), "vdz": self.vdz.copy(), "az": self.az.copy(), "t": np.array(self.t)}
+
+    def set_state(self, st: dict) -> None:
+        self.rod.x, self.rod.R = np.array(st["x"], float), np.array(st["R"], float)
+        self.X, self.Rc = np.array(st["X"], float), np.array(st["Rc"], float)
+        self.vz, self.vdz, self.az = (np.array(st[k], float) for k in ("vz", "vdz", "az"))
+        self.t = float(st["t"])
+        self.v = self._full(self.vz)
+
+    def _actuate(self, t: float) -> None:
+        if getattr(self, "actuation", None) is not None:
+            self.actuation.apply(self.rod, t)
+
+    def start(self, f_ext=None, in_fluid: bool = False) -> None:
+        """The consistent initial accelerations (in vacuum); ``in_fluid``: zero, as the planar
+        rod's in the implicit coupling (the vacuum ones lack the fluid's added mass)."""
         if f_ext is not None:
-            raise NotImplementedError("external loads on a cored spatial rod are not built")
-        r0 = self._residual_z(np.zeros(self.nz), self.vz)
+            raise NotImplementedError("external loads on a cored spatial rod: use set_load")
+        self._actuate(self.t)
+        if in_fluid:
+            self.vdz = np.zeros(self.nz)
+            self.az = np.zeros(self.nz)
+            return
+        load = self.load(self)[0] if getattr(self, "load", None) is not None else None
+        r0 = self._residual_z(np.zeros(self.nz), self.vz, load)
         S = self._matrix(self.vz, 0.0, np.zeros(self.nz))
         self.vdz = -spla.spsolve(S.tocsc(), r0)
         self.az = self.vdz.copy()
 
-    def _matrix(self, vz, h, dq):
+    def _right_jacobians(self, dq):
+        """The right Jacobians of every body's rotation increment (block diagonal, 6 (n+1))."""
+        n = self.rod.n
+        T = np.tile(np.eye(6), (n + 1, 1, 1))
+        T[:n, 3:, 3:] = left_jacobian(-self._full(dq).reshape(-1, 6)[:, 3:])
+        T[n, 3:, 3:] = left_jacobian(-dq[3:6])
+        return sp.block_diag(list(T), format="csr")
+
+    def _matrix(self, vz, h, dq, K_load=None):
         rod, g, b = self.rod, self.gamma, self.beta
         c = (1 - self.alpha_f) / (1 - self.alpha_m)
         L = self._L()
         S = self.M.copy()
         if h > 0:
-            T = np.tile(np.eye(6), (rod.n, 1, 1))
-            T[:, 3:, 3:] = left_jacobian(-self._full(dq).reshape(-1, 6)[:, 3:])
+            T = self._right_jacobians(dq)
             S = S + h * g * c * self._gyro_jacobian(self._full(vz)) + \
-                h * h * b * c * (rod.tangent(body=True) @ sp.block_diag(list(T), format="csr"))
+                h * h * b * c * (rod.tangent(body=True) @ T[:-6, :-6])
         Sz = (L.T @ S @ L).tolil()
         W = vz[3:6]
         Sz[:3, :3] += self.m * np.eye(3)
         Sz[3:6, 3:6] += self.Jc + (h * g * c * (hat(W) @ self.Jc - hat(self.Jc @ W)) if h > 0 else 0.0)
+        Sz = Sz.tocsr()
+        if K_load is not None and h > 0:
+            Le = self._L_ext()
+            Sz = Sz + h * h * b * c * (Le.T @ (K_load @ (self._right_jacobians(dq) @ Le)))
         return Sz.tocsr()
 
     def step(self, h: float, f_ext=None) -> None:
         if f_ext is not None:
-            raise NotImplementedError("external loads on a cored spatial rod are not built")
+            raise NotImplementedError("external loads on a cored spatial rod: use set_load")
         rod = self.rod
+        saved = self.state()
         x0, R0, X0, Rc0 = rod.x.copy(), rod.R.copy(), self.X.copy(), self.Rc.copy()
         am, af, g, b = self.alpha_m, self.alpha_f, self.gamma, self.beta
         c = (1 - af) / (1 - am)
-        vdz = np.zeros(self.nz)
+        self._actuate(self.t + h)
         a = (af * self.vdz - am * self.az) / (1 - am)
+        # the predictor q_n o exp(h v_n) (the last accelerations dropped, as the planar
+        # integrator's: a large a_n of a stiff mode, the ties', would spoil the Newmark one)
+        vdz = (-(0.5 - b) / b * self.az - a) / c
         v_old = self.vz.copy()
+        has_load = getattr(self, "load", None) is not None
         for it in range(self.max_iter + 1):
             a_new = a + c * vdz
             v_new = v_old + h * (1 - g) * self.az + h * g * a_new
@@ -295,15 +369,20 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
             rod.x, rod.R = x0, R0
             rod.update(np.concatenate([np.zeros(6), dq[6:]]), body=True)
             self._set_root()
-            r = self._residual_z(vdz, v_new)
-            scale = max(float(np.max(np.abs(rod.internal_force(body=True)))), 1e-300)
-            floor = 10 * np.finfo(float).eps * float(np.max(rod.Cg))
+            f_load, K_load = self.load(self) if has_load else (None, None)
+            r = self._residual_z(vdz, v_new, f_load)
+            scale = max(float(np.max(np.abs(rod.internal_force(body=True)))),
+                        float(np.max(np.abs(f_load))) if has_load else 0.0, 1e-300)
+            floor = self._round_off_floor()
             if np.max(np.abs(r)) <= self.tol * scale + floor:
                 break
             if it == self.max_iter:
-                rod.x, rod.R, self.X, self.Rc, self.vz = x0, R0, X0, Rc0, v_old
-                raise RuntimeError(f"cored spatial rod: Newton did not converge at t = {self.t + h:g}")
-            S = self._matrix(v_new, h, dq)
+                self.set_state(saved)
+                from .integrator import NewtonDiverged
+
+                raise NewtonDiverged(f"cored spatial rod: Newton did not converge at t = {self.t + h:g} "
+                                     f"(residual {np.max(np.abs(r)):.3e} of {scale:.3e})")
+            S = self._matrix(v_new, h, dq, K_load)
             vdz = vdz + spla.spsolve(S.tocsc(), -r)
             self.newton_iterations += 1
         self.vdz, self.az, self.vz = vdz, a_new, v_new

@@ -144,6 +144,21 @@ class SpatialRod:
         self.Ck = np.stack([np.broadcast_to(np.asarray(a, float), (ne,)) for a in (GJ, EI2, EI3)], 1)
         self.gamma0, self.kappa0 = self._strains(self.X0, self.R0)
         self.x, self.R = self.X0.copy(), self.R0.copy()
+        self.n_active = np.zeros((ne, 3))
+        self.m_active = np.zeros((ne, 3))
+
+    def set_active(self, N_active, M_active) -> None:
+        """The actuators' resultants per element (arrays of n - 1 or scalars), as the planar
+        rod's (:meth:`ibfsi.structure.rod.PlanarRod.set_active`): an axial force ``N_a`` along
+        d1 and a flapping moment ``M_a`` about d3, added in the material frame to the elastic
+        ones, ``n = C_g (gamma - gamma0) + N_a e1``, ``m = C_k (kappa - kappa0) + M_a e3``: a
+        free element stretches by ``-N_a / EA`` and bends with ``kappa_3 = -M_a / EI_3``.  They
+        turn with the element (follower resultants); :meth:`tangent` carries their turning."""
+        ne = self.n - 1
+        self.n_active = np.zeros((ne, 3))
+        self.m_active = np.zeros((ne, 3))
+        self.n_active[:, 0] = np.broadcast_to(np.asarray(N_active, float), (ne,))
+        self.m_active[:, 2] = np.broadcast_to(np.asarray(M_active, float), (ne,))
 
     @classmethod
     def strip(cls, X0, width, thickness, youngs_modulus, poisson_ratio=0.3, normal=(0.0, 0.0, 1.0),
@@ -168,19 +183,21 @@ class SpatialRod:
         return gamma, psi / self.l0[:, None]
 
     def strain_energy(self, x=None, R=None) -> float:
+        """The elastic energy (without the actuators' work)."""
         x, R = (self.x, self.R) if x is None else (x, R)
         gamma, kappa = self._strains(x, R)
         eg, ek = gamma - self.gamma0, kappa - self.kappa0
         return float(0.5 * np.sum(self.l0[:, None] * (self.Cg * eg * eg + self.Ck * ek * ek)))
 
-    def _element_gradients(self, xi, xj, Ri, Rj, l0, Cg, Ck, g0, k0):
-        """(ne, 12): dU_e / (x_i, theta_i, x_j, theta_j) for each element (module docstring)."""
+    def _element_gradients(self, xi, xj, Ri, Rj, l0, Cg, Ck, g0, k0, na=0.0, ma=0.0):
+        """(ne, 12): dU_e / (x_i, theta_i, x_j, theta_j) for each element (module docstring),
+        with the active resultants ``na``, ``ma`` (material frame) added to the elastic ones."""
         psi = log_so3(np.einsum("eki,ekj->eij", Ri, Rj))
         Rm = Ri @ exp_so3(0.5 * psi)
         d = xj - xi
         gamma = np.einsum("eki,ek->ei", Rm, d) / l0[:, None]
-        nmat = Cg * (gamma - g0)
-        mmat = Ck * (psi / l0[:, None] - k0)
+        nmat = Cg * (gamma - g0) + na
+        mmat = Ck * (psi / l0[:, None] - k0) + ma
         N = np.einsum("eij,ej->ei", Rm, nmat)
         Jinv = left_jacobian_inverse(psi)
         B = 0.5 * Ri @ left_jacobian(0.5 * psi) @ Jinv @ np.transpose(Ri, (0, 2, 1))
@@ -191,7 +208,8 @@ class SpatialRod:
 
     def _elements(self, x, R):
         i, j = np.arange(self.n - 1), np.arange(1, self.n)
-        return x[i], x[j], R[i], R[j], self.l0, self.Cg, self.Ck, self.gamma0, self.kappa0
+        return (x[i], x[j], R[i], R[j], self.l0, self.Cg, self.Ck, self.gamma0, self.kappa0,
+                self.n_active, self.m_active)
 
     def _framed_gradients(self, args, body: bool):
         ge = self._element_gradients(*args)

@@ -1,0 +1,185 @@
+"""The implicit penalty coupling of a spatial strip on a core free in all six dofs (step 5
+towards ``core_freedom = "free"``; docs/structures/free_core.md).
+
+The scheme is :class:`ibfsi.coupling.penalty.PenaltyCoupling`'s implicit one unchanged (the
+markers' half step, the free flow, the tie solve ``F = G (Y(q^{n+1}) - X~ - c)`` with the
+mobility's correction c, the fluid step with F spread at ``X^{n+1/2}``); only the structure's
+side differs:
+
+* the markers are carried by rigid frames (:class:`ibfsi.structure.frame_markers.FrameMarkers`):
+  the strip's at its nodes and across its width along each node's d3, the core's surface points
+  in the core's frame, ``Y_m = x_b + R_b s_m``;
+* the structure is :class:`ibfsi.structure.spatial_dynamics.CoredSpatialRodDynamics` (Lie-group
+  generalised-alpha, the equations at t_{n+1}), whose step takes the ties' load ``J^T G (Y(q) -
+  X~)`` with its exact derivative along the body-frame update;
+* the box mean of the ties' force is kept along every translation (nothing holds the body), so
+  the fluid receives at every step exactly the force the structure loses.
+
+**Momentum.**  The fluid's momentum changes by ``dt sum_m F_m`` in a step (spreading keeps the
+total force; no mean removed), and the structure's equations at t_{n+1} sum, over every
+translation, to ``d/dt (sum_i mu_i x_i' + m_s X') = -sum_m F_m`` (``mu_i`` the consistent mass's
+column sums; the rod's internal forces cancel): the exchange is exact at every step.  The scheme
+integrates that rate with generalised-alpha's second-order weights; a clamped root's velocity
+is the core's rigid one, not a generalised-alpha unknown of its own, so the total momentum is
+conserved to second order in dt, not to round-off (tests/validation/test_spatial_coupling.py
+measures both).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..structure.frame_markers import FrameMarkers, strip_markers
+from ..structure.spatial_dynamics import CoredSpatialRodDynamics
+from ..structure.spatial_rod import SpatialRod
+from .penalty import PenaltyCoupling
+
+
+@dataclass
+class FreeCoredStrip:
+    """A thin strip (a :class:`SpatialRod`) clamped at its node 0 to a rigid core whose surface
+    points sit at ``core_offsets`` from its centre (box frame at the reference, each with its
+    share ``core_areas`` of the surface)."""
+    rod: SpatialRod
+    widths: np.ndarray
+    core_center: np.ndarray
+    core_offsets: np.ndarray
+    core_areas: np.ndarray
+    core_radius: float
+    core = None                 # (PenaltyCoupling reads a planar core from here: none)
+
+
+def free_cored_strip(center, radius: float, axis, normal, length: float, width: float,
+                     thickness: float, youngs_modulus: float, density: float, fluid_density: float,
+                     core_density: float | None = None, n_elements: int = 16,
+                     spacing: float | None = None, poisson_ratio: float = 0.3, rho_inf: float = 0.8):
+    """A sphere of ``radius`` at ``center`` carrying a straight strip from its surface along
+    ``axis`` (flapping along ``normal``), and its dynamics.  The core's mass and inertia are
+    those *in excess of the fluid inside* (``m - rho V``, ``2/5 (m - rho V) a^2`` for a uniform
+    sphere: in the IB method the fluid fills it; Kim & Peskin 2007), zero for a neutral core
+    (``core_density`` default: the fluid's); the strip's are its own (``rho b t`` per length, its
+    rotary inertia ``rho (b t^3 + t b^3, t b^3, b t^3) / 12``).  Surface points about
+    ``spacing`` apart (default ``radius / 4``), as :func:`ibfsi.structure.held.held_ball`."""
+    from ..structure.held import held_ball
+
+    c = np.asarray(center, float)
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    root = c + radius * axis
+    X0 = root + np.outer(np.linspace(0.0, length, n_elements + 1), axis)
+    rod = SpatialRod.strip(X0, width, thickness, youngs_modulus, poisson_ratio, normal=normal)
+    ball = held_ball(c, radius, spacing or radius / 4)
+    volume = 4.0 / 3.0 * math.pi * radius ** 3
+    m_s = ((core_density if core_density is not None else fluid_density) - fluid_density) * volume
+    b, t = width, thickness
+    dyn = CoredSpatialRodDynamics(rod, density * b * t,
+                                  density * np.array([(b * t ** 3 + t * b ** 3) / 12, t * b ** 3 / 12,
+                                                      b * t ** 3 / 12]),
+                                  m_s, 0.4 * m_s * radius ** 2 * np.eye(3), c, rho_inf=rho_inf)
+    st = FreeCoredStrip(rod, np.full(n_elements, width), c, ball.points - c, ball.areas, radius)
+    return st, dyn
+
+
+class SpatialPenaltyCoupling(PenaltyCoupling):
+    """The implicit penalty coupling (module docstring) of a :class:`FreeCoredStrip` stepped by
+    a :class:`CoredSpatialRodDynamics` (``integrator``), in a 3D periodic box.  The keywords are
+    :class:`PenaltyCoupling`'s; the box mean is kept (``remove_mean_force`` False)."""
+
+    def __init__(self, fluid, structure: FreeCoredStrip, grid, dt: float, *, integrator, **kw):
+        if grid.dim != 3:
+            raise ValueError("a spatial strip on a free core: 3D grids only")
+        if kw.setdefault("remove_mean_force", False) is not False:
+            raise ValueError("a free core: the ties' box mean is kept (nothing holds the body)")
+        if kw.get("scheme", "implicit") != "implicit":
+            raise ValueError("a free core uses the implicit coupling")
+        super().__init__(fluid, structure, grid, dt, integrator=integrator, **kw)
+
+    # ------------------------------------------------------------------ markers
+    def _layout(self):
+        st = self.st
+        spacing = self.marker_spacing or self.h
+        body, offs, area = strip_markers(st.rod, st.widths, spacing, skip=0.5 * spacing)
+        n = st.rod.n
+        self.n_rod_markers = len(body)
+        # the strip's offsets are in each node's frame (along d3); the core's in the core's,
+        # which is the box's at the reference (R_c = I)
+        self.markers = FrameMarkers(np.concatenate([body, np.full(len(st.core_areas), n)]),
+                                    np.concatenate([offs, st.core_offsets]), n + 1)
+        self.node = self.markers.body
+        self.area = np.concatenate([area, st.core_areas])
+        self.k = np.repeat(self.kappa * self.area, 3)
+        self.e = np.repeat(self.eta * self.area, 3)
+        self.depth = np.ones(3 * len(self.area))
+        self.P = None
+        self.y0 = None
+        self.core_turns = False
+
+    def targets(self, q=None) -> np.ndarray:
+        return self.markers.positions(*self.ga.bodies())
+
+    # ------------------------------------------------------------------ the structure's step
+    def _structure_snapshot(self):
+        return self.ga.state()
+
+    def _structure_restore(self, snap) -> None:
+        self.ga.set_state(snap)
+
+    def _ties_load(self, Xt):
+        """``dyn -> (J^T G (Y - Xt), J^T G J + H)`` (ibfsi.structure.frame_markers)."""
+        mk, G = self.markers, self.G
+
+        def load(dyn):
+            x, R = dyn.bodies()
+            J = mk.jacobian(R)
+            w = G @ (mk.positions(x, R).ravel() - Xt)
+            K = sp.csr_matrix(J.T @ (G @ J.toarray())) + mk.geometric(R, w)
+            return mk.load(R, w), K
+
+        return load
+
+    def _structure_solve(self, Xt, dt) -> np.ndarray:
+        dyn = self.ga
+        dyn.set_load(self._ties_load(Xt))
+        dyn.step(dt)
+        F = self.G @ (self.targets().ravel() - Xt)
+        self.F = F.reshape(-1, 3)
+        return F
+
+    # ------------------------------------------------------------------ diagnostics
+    def core_fluid_load(self) -> np.ndarray:
+        """The fluid's force and moment (about the centre, both in the box frame) on the core,
+        from its ties at the step's end: ``-J^T F`` on its points."""
+        x, R = self.ga.bodies()
+        F_core = np.zeros_like(self.F)
+        F_core[self.n_rod_markers:] = self.F[self.n_rod_markers:]
+        f = self.markers.load(R, F_core)[-1]
+        return -np.concatenate([f[:3], R[-1] @ f[3:]])
+
+    def box_positions(self) -> np.ndarray:
+        return self.ga.rod.x.copy()
+
+    def to_meshio(self):
+        """The strip's centre line (VTU line cells) with each node's velocity."""
+        import meshio
+
+        rod = self.ga.rod
+        v = self.ga.v.reshape(-1, 6)[:, :3]
+        cells = np.stack([np.arange(rod.n - 1), np.arange(1, rod.n)], axis=1)
+        return meshio.Mesh(rod.x.copy(), [("line", cells)], point_data={"velocity": v.copy()})
+
+    # ------------------------------------------------------------------ state
+    def state_arrays(self) -> dict:
+        out = {f"dyn_{k}": v for k, v in self.ga.state().items()}
+        out["markers"] = self.X.copy()
+        out["markers_mobility"] = self.X_mob.copy() if self.X_mob is not None else np.full_like(self.X, np.nan)
+        return out
+
+    def load_state_arrays(self, arrays: dict):
+        self.ga.set_state({k[4:]: arrays[k] for k in arrays if k.startswith("dyn_")})
+        self.X = np.array(arrays["markers"], float)
+        self.X_mob = None
+        xm = np.array(arrays["markers_mobility"], float)
+        self._mob_at = None if np.isnan(xm).all() else xm

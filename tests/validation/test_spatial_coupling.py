@@ -1,0 +1,286 @@
+"""Validation: a spatial strip on a core free in all six dofs, coupled to the fluid (steps 4 and 5
+towards ``core_freedom = "free"``; docs/structures/free_core.md).
+
+What is checked, and against what:
+
+* the frame-carried markers (ibfsi.structure.frame_markers): their load passes on the markers'
+  net force and moment exactly (identities), and its derivative matches central differences;
+* the actuators on the spatial rod: a clamped strip under a uniform active moment and force
+  takes the exact discrete shape (its nodes on the regular polygon of the elements' turns, each
+  chord shortened by ``N_a / EA``), bending the same way as the planar rod;
+* coupled, in a periodic 24^3 box (a 12 mm sphere at 3000 kg/m^3 carrying a 30 mm brass strip
+  bent and twisted out of every plane, released): the fluid receives at every step exactly the
+  force the structure loses (round-off); the total momentum (with generalised-alpha's
+  pseudo-acceleration terms) is conserved to second order in dt; an undriven body at rest stays
+  exactly put; a driven strip on a neutral free core moves it while the exchange stays exact;
+  a checkpoint's state resumes bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ibfsi.structure.frame_markers import FrameMarkers
+from ibfsi.structure.spatial_rod import SpatialRod, exp_so3
+
+
+def _turned(x, R, b, comp, e):
+    x, R = x.copy(), R.copy()
+    if comp < 3:
+        x[b, comp] += e
+    else:
+        w = np.zeros(3)
+        w[comp - 3] = e
+        R[b] = R[b] @ exp_so3(w)            # the body-frame update
+    return x, R
+
+
+def test_frame_markers_pass_on_force_and_moment_and_their_derivative_is_exact():
+    """Random bodies and markers: ``sum_b f_b = sum_m w_m``, ``sum_b x_b x f_b + R_b m_b =
+    sum_m Y_m x w_m`` (to round-off), J and ``K = J^T G J + H`` against central differences
+    (step 1e-6; the differences' own error ~1e-10)."""
+    rng = np.random.default_rng(1)
+    nb, m = 4, 12
+    x, R = rng.normal(size=(nb, 3)), exp_so3(rng.normal(size=(nb, 3)))
+    mk = FrameMarkers(rng.integers(0, nb, m), rng.normal(size=(m, 3)), nb)
+    w = rng.normal(size=(m, 3))
+    f = mk.load(R, w)
+    Y = mk.positions(x, R)
+    assert np.abs(f[:, :3].sum(0) - w.sum(0)).max() <= 1e-14
+    moment = np.cross(x, f[:, :3]).sum(0) + np.einsum("bij,bj->i", R, f[:, 3:])
+    assert np.abs(moment - np.cross(Y, w).sum(0)).max() <= 1e-13
+
+    A = rng.normal(size=(3 * m, 3 * m))
+    G = A @ A.T + 3 * m * np.eye(3 * m)
+    Xt = rng.normal(size=3 * m)
+
+    def load(x, R):
+        return mk.load(R, G @ (mk.positions(x, R).ravel() - Xt)).ravel()
+
+    J = mk.jacobian(R).toarray()
+    K = J.T @ G @ J + mk.geometric(R, G @ (Y.ravel() - Xt)).toarray()
+    e = 1e-6
+    Jd, Kd = np.zeros_like(J), np.zeros_like(K)
+    for k in range(6 * nb):
+        b, comp = divmod(k, 6)
+        p, q = _turned(x, R, b, comp, e), _turned(x, R, b, comp, -e)
+        Jd[:, k] = (mk.positions(*p).ravel() - mk.positions(*q).ravel()) / (2 * e)
+        Kd[:, k] = (load(*p) - load(*q)) / (2 * e)
+    print(f"J error {np.abs(J - Jd).max():.2e}; K error {np.abs(K - Kd).max() / np.abs(K).max():.2e} (relative)")
+    assert np.abs(J - Jd).max() <= 1e-8
+    assert np.abs(K - Kd).max() <= 1e-8 * np.abs(K).max()
+
+
+def test_active_resultants_bend_a_clamped_spatial_strip_into_the_exact_polygon():
+    """A strip (E = 105 GPa, 10 x 0.4 mm, 30 mm, 12 elements) clamped at node 0, free elsewhere,
+    under a uniform active moment ``M_a`` and force ``N_a``: every element carries ``kappa_3 =
+    -M_a / EI_3`` and ``gamma_1 = 1 - N_a / EA``, so its nodes are exactly those of the polygon
+    ``x_k = sum_{j<k} l0 gamma_1 R_0 exp((j + 1/2) psi e_3) e_1``, ``psi = kappa_3 l0`` (to the
+    Newton tolerance); and it bends as the planar rod with the same resultants (the same side,
+    tip deflections within 1e-6: both elements are exact for a uniform moment)."""
+    from ibfsi.structure.constraints import Clamp, Constraints
+    from ibfsi.structure.integrator import static_solve
+    from ibfsi.structure.rod import PlanarRod
+
+    n_el, L = 12, 0.03
+    X0 = np.outer(np.linspace(0, L, n_el + 1), [1.0, 0.0, 0.0])
+    rod = SpatialRod.strip(X0, 0.01, 0.4e-3, 105e9, normal=(0.0, 0.0, 1.0))
+    EI3, EA = float(rod.Ck[0, 2]), float(rod.Cg[0, 0])
+    M_a = -0.6 * EI3 / L                    # a total turn of 0.6 rad (kappa_3 = -M_a / EI_3 > 0)
+    N_a = 1e-3 * EA
+    rod.set_active(N_a, M_a)
+    rod.solve_static(np.zeros(rod.ndof), fixed=np.arange(6), load_steps=4)
+    l0 = L / n_el
+    psi = -M_a / EI3 * l0
+    g1 = 1.0 - N_a / EA
+    chords = [l0 * g1 * (rod.R0[0] @ exp_so3(np.array([0, 0, (j + 0.5) * psi])))[:, 0] for j in range(n_el)]
+    exact = np.concatenate([[np.zeros(3)], np.cumsum(chords, axis=0)])
+    err = np.abs(rod.x - exact).max()
+    print(f"polygon: tip {rod.x[-1]}, error {err:.2e} m")
+    assert err <= 1e-12 * L
+
+    planar = PlanarRod(X0[:, [0, 2]], EA, EI3, 1.0, 1.0)
+    planar.set_active(N_a, M_a)
+    con = Constraints(planar.ndof, [Clamp(0, np.zeros(3))])
+    q = static_solve(planar, con, np.zeros(planar.ndof), load_steps=4)
+    tip_planar, tip_spatial = q[-2], rod.x[-1, 2]
+    print(f"tip deflection: spatial {tip_spatial:.6e} m, planar {tip_planar:.6e} m")
+    assert tip_spatial > 0 and tip_planar > 0
+    assert abs(tip_spatial - tip_planar) <= 1e-6 * abs(tip_planar)
+
+
+# ---------------------------------------------------------------------------- coupled, 3D
+N_CELLS, BOX, RHO = 24, 0.1, 1000.0
+
+
+class SineMoment:
+    """A flapping active moment ``M_0 sin(2 pi f t)`` on every element (the actuators' interface:
+    ``apply(rod, t)``)."""
+
+    def __init__(self, M0: float, f: float):
+        self.M0, self.f = M0, f
+
+    def apply(self, rod, t: float) -> None:
+        rod.set_active(0.0, self.M0 * math.sin(2 * math.pi * self.f * t))
+
+
+def coupled(dt: float, bend: bool = True, core_density: float = 3000.0, drive=None):
+    """The body in its box (module docstring) as an FSIModel, bent by a static tip load (0.3 N
+    along its normal, 0.03 N across its width, a 3 mm N twist) with the core held, then freed."""
+    from ibfsi.coupling.spatial_penalty import SpatialPenaltyCoupling, free_cored_strip
+    from ibfsi.grid import Grid
+    from ibfsi.model import FSIModel
+
+    grid = Grid((N_CELLS,) * 3, (BOX,) * 3)
+    a30 = math.pi / 6
+    axis = np.array([math.cos(a30), 0.0, math.sin(a30)])
+    normal = np.array([-math.sin(a30), 0.0, math.cos(a30)])
+    st, dyn = free_cored_strip([0.035, 0.05, 0.05], 0.012, axis, normal, 0.03, 0.01, 0.4e-3, 105e9, 8500.0,
+                               RHO, core_density=core_density, n_elements=16)
+    if bend:
+        f = np.zeros(st.rod.ndof)
+        tip = 6 * (st.rod.n - 1)
+        f[tip:tip + 3] = 0.3 * normal + 0.03 * np.cross(axis, normal)
+        f[tip + 3:tip + 6] = 3e-3 * axis
+        st.rod.solve_static(f, fixed=np.arange(6), load_steps=4)
+    dyn.actuation = drive
+    model = FSIModel(grid, density=RHO, viscosity=1e-3, dtype=np.float64,
+                     structure=lambda fl: SpatialPenaltyCoupling(fl, st, grid, dt, integrator=dyn, density=RHO,
+                                                                 stiffness_factor=2.5e4))
+    dyn.start(in_fluid=True)
+    return model
+
+
+def balance(model, dt):
+    """(fluid momentum, the structure's generalised-alpha momentum ``sum M v + m_s V + dt (1/2 -
+    alpha_f) sum M a - dt alpha_f sum F``, the ties' net force on the fluid sum F, the structure's
+    rate of momentum at t_{n+1} ``sum mu_i x_i'' + m_s X''``)."""
+    pc, dyn = model.structure, model.structure.ga
+    cell = BOX ** 3 / N_CELLS ** 3
+    pf = np.array([float(np.asarray(model.state.u[a]).sum()) for a in range(3)]) * cell * RHO
+
+    def translations(z, accel=False):
+        return (dyn.M_nodes @ dyn._full(z, accel=accel).reshape(-1, 6)[:, :3]).sum(0) + dyn.m * z[:3]
+
+    Phi = pc.F.sum(0)
+    ps = translations(dyn.vz) + dt * (0.5 - dyn.alpha_f) * translations(dyn.az) - dt * dyn.alpha_f * Phi
+    return pf, ps, Phi, translations(dyn.vdz, accel=True)
+
+
+def run(model, dt, steps):
+    """Step; per step the fluid's and the structure's exchange errors, and the balance's drift;
+    the largest structure momentum and tie force seen."""
+    pf0, ps0, _, _ = balance(model, dt)
+    worst = dict(fluid=0.0, structure=0.0, drift=[], P=0.0, F=0.0)
+    for _ in range(steps):
+        pf_before = balance(model, dt)[0]
+        model.step(dt)
+        assert model.failure is None, model.failure
+        pf, ps, Phi, rate = balance(model, dt)
+        worst["fluid"] = max(worst["fluid"], float(np.abs((pf - pf_before) / dt - Phi).max()))
+        worst["structure"] = max(worst["structure"], float(np.abs(rate + Phi).max()))
+        worst["drift"].append(float(np.linalg.norm(pf + ps - pf0 - ps0)))
+        worst["P"] = max(worst["P"], float(np.linalg.norm(ps)))
+        worst["F"] = max(worst["F"], float(np.abs(model.structure.F).max()))
+    return worst
+
+
+def test_a_free_core_and_strip_exchange_momentum_with_the_fluid_exactly_at_every_step():
+    """Released bent and twisted, 16 steps of 1 ms: ``(P_f^{n+1} - P_f^n) / dt = sum F`` and
+    ``sum mu x'' + m_s X'' = -sum F`` at every step, to 1e-9 of the largest tie force (measured:
+    ~1e-16 and ~1e-12 of it); the body moves in all three directions and turns about all three
+    axes."""
+    dt = 1e-3
+    model = coupled(dt)
+    w = run(model, dt, 16)
+    dyn = model.structure.ga
+    print(f"exchange: fluid {w['fluid']:.2e}, structure {w['structure']:.2e} N (largest tie force {w['F']:.2e} N)")
+    assert w["fluid"] <= 1e-9 * w["F"] and w["structure"] <= 1e-9 * w["F"]
+    assert np.all(np.abs(dyn.X - np.array([0.035, 0.05, 0.05])) > 1e-9)
+    assert np.all(np.abs(dyn.vz[3:6]) > 1e-6)
+
+
+def test_the_total_momentum_of_fluid_strip_and_free_core_is_conserved_at_second_order():
+    """The same release over 16 ms at dt = 1 ms and 0.5 ms: the drift of fluid + structure
+    momentum (the generalised-alpha balance of :func:`balance`) stays below 1e-4 of the largest
+    momentum and falls by more than 3x when dt halves (second order; measured 1.1e-9 and 2.6e-10
+    kg m/s, 4.2x).  Not round-off: the clamped root's velocity is the core's rigid one, not an
+    unknown of the scheme (ibfsi.coupling.spatial_penalty)."""
+    drifts = []
+    for dt, n in ((1e-3, 16), (5e-4, 32)):
+        w = run(coupled(dt), dt, n)
+        drifts.append(max(w["drift"]))
+        print(f"dt {dt:g}: drift {drifts[-1]:.3e} of the largest momentum {w['P']:.3e} kg m/s")
+        assert drifts[-1] <= 1e-4 * w["P"]
+    assert drifts[0] / drifts[1] > 3.0
+
+
+def test_an_undriven_free_body_at_rest_does_not_drift():
+    """Straight, at rest, no drive, a heavy and a neutral core: after 20 steps nothing has moved."""
+    for rho_c in (3000.0, RHO):
+        model = coupled(2e-3, bend=False, core_density=rho_c)
+        x0 = model.structure.ga.rod.x.copy()
+        for _ in range(20):
+            model.step(2e-3)
+        dyn = model.structure.ga
+        assert model.failure is None
+        assert np.abs(dyn.rod.x - x0).max() <= 1e-15
+        assert np.abs(dyn.X - np.array([0.035, 0.05, 0.05])).max() <= 1e-15
+
+
+def test_a_driven_strip_moves_its_neutral_free_core_with_the_exchange_exact():
+    """A neutral core (m_s = 0: its ties' stiffness keeps the Newton matrix regular) and the strip
+    flapping under an active moment at 20 Hz: the core moves and turns; the exchange stays exact
+    (1e-9 of the largest tie force)."""
+    EI3 = 105e9 * 0.01 * 0.4e-3 ** 3 / 12
+    model = coupled(1e-3, bend=False, core_density=RHO, drive=SineMoment(0.3 * EI3 / 0.03, 20.0))
+    w = run(model, 1e-3, 20)
+    dyn = model.structure.ga
+    moved = float(np.linalg.norm(dyn.X - np.array([0.035, 0.05, 0.05])))
+    print(f"core moved {moved:.3e} m, turned {np.abs(dyn.vz[3:6]).max():.3e} rad/s; "
+          f"exchange {w['fluid']:.1e}, {w['structure']:.1e} of {w['F']:.1e} N")
+    assert moved > 1e-7
+    assert w["fluid"] <= 1e-9 * w["F"] and w["structure"] <= 1e-9 * w["F"]
+
+
+def test_a_free_cores_checkpoint_state_resumes_bitwise():
+    """Ten steps, the coupling's state arrays into a freshly built model, ten more: identical to
+    twenty straight (positions, triads, velocities, markers)."""
+    dt = 1e-3
+    a = coupled(dt)
+    for _ in range(20):
+        a.step(dt)
+    b = coupled(dt)
+    for _ in range(10):
+        b.step(dt)
+    saved = {k: np.array(v) for k, v in b.structure.state_arrays().items()}
+    u = np.array(b.state.u)
+    c = coupled(dt)
+    c.structure.load_state_arrays(saved)
+    c.fluid.set_velocity(c.state, u, project=False)
+    c.state.n_old[...] = b.state.n_old
+    c.state.has_n_old = b.state.has_n_old
+    c.t, c.steps = b.t, b.steps
+    for _ in range(10):
+        c.step(dt)
+    for k in ("x", "R", "X", "Rc", "vz"):
+        np.testing.assert_array_equal(c.structure.ga.state()[k], a.structure.ga.state()[k])
+    np.testing.assert_array_equal(c.structure.X, a.structure.X)
+
+
+@pytest.mark.parametrize("bad", [dict(remove_mean_force=True), dict(scheme="explicit")])
+def test_a_free_core_refuses_a_removed_mean_and_the_explicit_scheme(bad):
+    from ibfsi.coupling.spatial_penalty import SpatialPenaltyCoupling, free_cored_strip
+    from ibfsi.grid import Grid
+    from ibfsi.model import FSIModel
+
+    grid = Grid((16,) * 3, (BOX,) * 3)
+    st, dyn = free_cored_strip([0.04, 0.05, 0.05], 0.012, [1, 0, 0], [0, 0, 1], 0.03, 0.01, 0.4e-3, 105e9,
+                               8500.0, RHO)
+    with pytest.raises(ValueError, match="free core"):
+        FSIModel(grid, density=RHO, viscosity=1e-3, dtype=np.float64,
+                 structure=lambda fl: SpatialPenaltyCoupling(fl, st, grid, 1e-3, integrator=dyn, density=RHO,
+                                                             **bad))
