@@ -165,6 +165,15 @@ def build_structure_coupling(case, fluid, grid):
         return PenaltyCoupling(fluid, body, grid, dt, body_velocity=s.velocity,
                                velocity_ramp=s.velocity_ramp, **common)
     st = build_structure(case)
+    if st.core is not None and s.core_freedom == "free":     # six dofs: a spatial strip
+        from .coupling.spatial_penalty import SpatialPenaltyCoupling
+        from .structure.spatial_build import build_free_core
+
+        body, dyn = build_free_core(case, st, dt, s.rho_infinity)
+        dyn.actuation = RodActuation.from_case(case.data["structure"], st.element_segment, st.widths)
+        dyn.start(in_fluid=True)          # a_0 = 0, as the planar rod's in the implicit coupling
+        common["remove_mean_force"] = False
+        return SpatialPenaltyCoupling(fluid, body, grid, dt, integrator=dyn, **common)
     system, con = st.rod, st.constraints
     if st.core is not None:
         from .structure.build import core_system

@@ -88,6 +88,8 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
     a :class:`CoredSpatialRodDynamics` (``integrator``), in a 3D periodic box.  The keywords are
     :class:`PenaltyCoupling`'s; the box mean is kept (``remove_mean_force`` False)."""
 
+    spatial = True                  # (the probes, rerun and the drive probe read this)
+
     def __init__(self, fluid, structure: FreeCoredStrip, grid, dt: float, *, integrator, **kw):
         if grid.dim != 3:
             raise ValueError("a spatial strip on a free core: 3D grids only")
@@ -160,6 +162,13 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
 
     def box_positions(self) -> np.ndarray:
         return self.ga.rod.x.copy()
+
+    def _n_arms(self) -> int:
+        return 1
+
+    def _arm_box(self, k: int):
+        """The strip's nodes and their velocities in the box (one arm)."""
+        return self.ga.rod.x.copy(), self.ga.v.reshape(-1, 6)[:, :3].copy()
 
     def to_meshio(self):
         """The strip's centre line (VTU line cells) with each node's velocity."""

@@ -92,8 +92,9 @@ class RerunRecorder:
             else:
                 strips = [to3(pc.box_positions())]
             rec.log("body/structure", rr.LineStrips3D(strips))
-            if getattr(getattr(pc, "st", None), "core", None) is not None:   # a rigid core: its surface points
-                rec.log("body/core", rr.Points3D(to3(pc.targets(pc.ga.q)[pc.n_rod_markers:])))
+            if getattr(getattr(pc, "st", None), "core", None) is not None or getattr(pc, "spatial", False):
+                # a rigid core: its surface points
+                rec.log("body/core", rr.Points3D(to3(pc.targets(getattr(pc.ga, "q", None))[pc.n_rod_markers:])))
         rec.log("fluid/vorticity", rr.Image(self._vorticity_image(fields)))
         for k, v in row.items():
             if isinstance(v, (int, float)) and k not in ("step",) and np.isfinite(v):

@@ -209,8 +209,8 @@ class DriveProbe(Probe):
 
 def _build(case, model, dt):
     pc = getattr(model, "structure", None)
-    if pc is None or pc.held or getattr(pc, "ga", None) is None:
-        return None
+    if pc is None or pc.held or getattr(pc, "ga", None) is None or getattr(pc, "spatial", False):
+        return None                 # (a free core's strip: ibfsi.structure.free_core_probes)
     s = case.data["structure"]
     if pc.ga.actuation is None and not s["point"]:
         return None

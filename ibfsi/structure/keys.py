@@ -21,7 +21,7 @@ LAYER = (
     ("thickness", Key("float", REQUIRED, "layer thickness", unit="m", gt=0)),
     ("youngs_modulus", Key("float", REQUIRED, "Young's modulus E", unit="Pa", gt=0)),
     ("density", Key("float", REQUIRED, "density", unit="kg/m^3", gt=0)),
-    ("poisson_ratio", Key("float", None, "Poisson's ratio nu (plates: required; rods do not use it)",
+    ("poisson_ratio", Key("float", None, "Poisson's ratio nu (plates: required; a rod on a free core: its shear and torsion stiffness, default 0.3; other rods do not use it)",
                           min=0, max=0.499)),
 ) + LAYER_ACTUATION
 
@@ -103,7 +103,8 @@ KEYS = {
                        unit="m", gt=0),
     "core_freedom": Key("str", None, "the core's freedom: clamped (held in place; the default), tethered "
                         "(free along the rod's reference axis only), tethered_pitch (along that axis and in pitch), planar (x, z and pitch in the rod's "
-                        "bending plane); free (all six) is not built yet", choices=CORE_FREEDOMS),
+                        "bending plane); free (all six, 3D: a spatial strip with torsion and both bendings on a "
+                        "sphere; ibfsi.coupling.spatial_penalty)", choices=CORE_FREEDOMS),
     "core_shape": Key("str", "sphere", "the core's shape: sphere (a circle in 2D; structure.core_radius) "
                       "or plate (a rigid flat plate in the plane of the rod's axis and width, as a fish's "
                       "head plate, one sheet of surface points; structure.core_size)", choices=("sphere", "plate")),
@@ -189,7 +190,7 @@ def _check_core(s: dict, err) -> None:
             f"a core carries a rod: kind = 'rod', not {s['kind']!r}")
         return
     if s["core_freedom"] == "free":
-        err("core_freedom", "'free' (all six dofs) is not built yet; use clamped, tethered, tethered_pitch or planar")
+        check_free_core(s, err)
     if s["clamp"] != "root":
         err("clamp", "with a core the root is clamped to it: clamp = 'root'")
     if s["coupling"] != "implicit":
@@ -217,6 +218,33 @@ def _check_core(s: dict, err) -> None:
                 f"the box's x-z plane): its y component must vanish (to 1e-9)")
 
 
+def check_free_core(s: dict, err) -> None:
+    """``core_freedom = "free"`` (ibfsi.coupling.spatial_penalty): a sphere carrying one strip of
+    layers (the spatial strip's shear and torsion stiffness come from them), started straight,
+    with the box mean of the ties' force kept; what is not built for it is refused by name."""
+    if s["core_shape"] != "sphere":
+        err("core_shape", f"core_freedom = 'free' is built for a sphere, not {s['core_shape']!r}")
+    if (s.get("arms") or 1) > 1 or s.get("core_axis") is not None:
+        return                                     # (refused with the arms' own message)
+    for k, why in (("linkage", "a linkage"), ("gravity", "gravity"), ("core_force", "a constant core force"),
+                   ("point", "named points ([[structure.point]])")):
+        if s.get(k):
+            err(k, f"{why} is not built for core_freedom = 'free'; use 'planar' or leave it out")
+    if s["initial_deflection"]:
+        err("initial_deflection", "core_freedom = 'free' starts straight (initial_deflection = 0)")
+    if s["remove_mean_force"]:
+        err("remove_mean_force", "a free core keeps the ties' box mean (nothing holds the body): "
+            "leave it out or set it false")
+    if s.get("root_joint", "clamped") != "clamped":
+        err("root_joint", "core_freedom = 'free': the strip's root is clamped to the core")
+    for i, seg in enumerate(s["segment"]):
+        given = [k for k in ("axial_stiffness", "bending_stiffness", "mass_per_length") if seg.get(k) is not None]
+        if given or not seg.get("layer"):
+            err("segment", f"[{i}]: core_freedom = 'free' builds the strip's shear and torsion stiffness from "
+                "its layers: give [[structure.segment.layer]] tables, not " +
+                (", ".join(given) if given else "no layers"))
+
+
 def check_core_fits(s: dict, grid: dict, err) -> None:
     """The core (its centre: ``root`` less the offset, or the box centre) lies inside the box
     with its kernel's reach (2 h) clear of the edges; ``gravity`` and ``core_force`` have the
@@ -228,6 +256,8 @@ def check_core_fits(s: dict, grid: dict, err) -> None:
         if s[k] is not None and len(s[k]) != d:
             err(k, f"has {len(s[k])} entries for a {d}D grid")
     if d != 3:
+        if s["core_freedom"] == "free" and has_core(s):
+            err("core_freedom", f"'free' (six dofs) is built in 3D only (the grid is {d}D); use 'planar'")
         if (s.get("arms") or 1) > 1:
             err("arms", f"arms > 1 turn about an axis in 3D only (the grid is {d}D); use arms = 1")
         if s.get("core_axis") is not None:

@@ -291,6 +291,10 @@ def _build(case, model, dt):
     pc = getattr(model, "structure", None)
     if pc is None:
         return None
+    if getattr(pc, "spatial", False):         # a strip on a free core (ibfsi.coupling.spatial_penalty)
+        from .free_core_probes import FreeCoreProbe
+
+        return FreeCoreProbe(model)
     return HeldProbe(model, case) if pc.held else StructureProbe(model)
 
 

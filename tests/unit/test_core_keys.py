@@ -60,7 +60,7 @@ def test_a_good_core_loads_and_defaults_to_clamped_neutral():
 
 @pytest.mark.parametrize("keys, gist", [
     ('core_radius = 0.01\ncore_freedom = "swim"', "[structure] core_freedom: "),
-    ('core_radius = 0.01\ncore_freedom = "free"', "[structure] core_freedom: 'free' (all six dofs) is not built yet"),
+    ('core_radius = 0.01\ncore_freedom = "free"', "[structure] core_freedom: 'free' (six dofs) is built in 3D only (the grid is 2D)"),
     ('core_radius = 0.01\ncore_mass = -1.0', "[structure] core_mass: must be > 0"),
     ('core_radius = 0.01\ncore_inertia = 0.0', "[structure] core_inertia: must be > 0"),
     ('core_radius = -0.01', "[structure] core_radius: must be > 0"),

@@ -284,3 +284,138 @@ def test_a_free_core_refuses_a_removed_mean_and_the_explicit_scheme(bad):
         FSIModel(grid, density=RHO, viscosity=1e-3, dtype=np.float64,
                  structure=lambda fl: SpatialPenaltyCoupling(fl, st, grid, 1e-3, integrator=dyn, density=RHO,
                                                              **bad))
+
+
+# ---------------------------------------------------------------------------- from a case file
+FREE_CASE = """[case]
+name = "free_core_strip_3d"
+[grid]
+cells = [20, 20, 20]
+length = [0.1, 0.1, 0.1]
+[fluid]
+density = 1000.0
+viscosity = 1.0e-3
+[time]
+t_end = {t_end}
+dt = 1.0e-3
+[output]
+rerun = false
+progress = false
+{output}
+[structure]
+kind = "rod"
+angle = 30.0
+core_radius = 0.012
+core_freedom = "free"
+{core}
+[[structure.drive]]
+name = "pzt"
+waveform = "sine"
+amplitude = 100.0
+frequency = 20.0
+ramp_up = 0.02
+[[structure.segment]]
+length = 0.03
+width = 0.01
+layer = [ {{ thickness = 0.4e-3, youngs_modulus = 105.0e9, density = 8500.0 }},
+          {{ thickness = 0.23e-3, youngs_modulus = 76.5e9, density = 7500.0, actuation = "piezo", e31 = 5.5, drive = "pzt" }} ]
+"""
+
+
+def test_a_case_with_a_free_core_builds_the_spatial_strip_and_exchanges_momentum_exactly():
+    """``core_freedom = "free"`` from a case: the spatial coupling with the planar build's
+    geometry, sections and core (the strip's EA, flapping EI and rho A equal to the planar rod's;
+    one layer's torsion G b t^3 / 3 (1 - 0.63 t / b) as SpatialRod.strip's), the box mean kept,
+    the memory estimate's marker count within 10 % of the built one (measured: 85 and 85; 226
+    and 214 at 32^3), the piezo bimorph driving it; 30 steps: the exchange exact (1e-9 of the largest tie force),
+    the neutral core moved."""
+    from ibfsi.build import build_model
+    from ibfsi.coupling.spatial_penalty import SpatialPenaltyCoupling
+    from ibfsi.io.case import loads_case
+    from ibfsi.structure.build import build_structure
+    from ibfsi.structure.spatial_build import strip_resultants
+
+    case = loads_case(FREE_CASE.format(t_end=0.03, output="", core=""))
+    model = build_model(case)
+    pc = model.structure
+    assert isinstance(pc, SpatialPenaltyCoupling) and pc.mean_projector is None
+    planar = build_structure(case).rod
+    rod = pc.ga.rod
+    np.testing.assert_allclose(rod.Cg[:, 0], planar.EA, rtol=1e-14)
+    np.testing.assert_allclose(rod.Ck[:, 2], planar.EI, rtol=1e-14)
+    one = SpatialRod.strip(np.array([[0, 0, 0], [1, 0, 0.0]]), 0.01, 0.4e-3, 105e9)
+    seg = {"width": 0.01, "layer": [{"thickness": 0.4e-3, "youngs_modulus": 105e9, "poisson_ratio": None}]}
+    r = strip_resultants(seg)
+    assert abs(r["GJ"] - one.Ck[0, 0]) <= 1e-13 * one.Ck[0, 0]
+    assert abs(r["EI2"] - one.Ck[0, 1]) <= 1e-13 * one.Ck[0, 1]
+    # the memory estimate's marker count (ibfsi.memory.structure_bytes: 3 (3 m)^2 doubles for the
+    # ties' dense matrices, plus the Green's tensor and a fluid state) is the coupling's
+    from ibfsi.memory import structure_bytes
+
+    cells = math.prod(case.data["grid"]["cells"])
+    m_est = math.sqrt((structure_bytes(case) - 9 * cells * 8 - 9 * cells * 8) / 24) / 3
+    print(f"markers: estimated {m_est:.1f}, built {pc.n_markers}")
+    assert abs(m_est - pc.n_markers) <= 0.1 * pc.n_markers
+    global N_CELLS
+    saved, N_CELLS = N_CELLS, 20
+    try:
+        w = run(model, 1e-3, 30)
+    finally:
+        N_CELLS = saved
+    dyn = pc.ga
+    moved = float(np.linalg.norm(dyn.X - pc.st.core_center))
+    print(f"case: core moved {moved:.3e} m; exchange {w['fluid']:.1e}, {w['structure']:.1e} of {w['F']:.1e} N")
+    assert moved > 1e-8
+    assert w["fluid"] <= 1e-9 * w["F"] and w["structure"] <= 1e-9 * w["F"]
+
+
+def test_a_free_core_run_killed_and_resumed_is_bitwise(tmp_path):
+    """The CLI run (diagnostics with the core's six dofs, summary with its mean speed per cycle)
+    SIGKILLed after its first checkpoint and resumed: the diagnostics and the core's summary bit
+    for bit the uninterrupted run's."""
+    import json
+
+    from tests.helpers import run_killed_and_resumed
+
+    (tmp_path / "case.toml").write_text(FREE_CASE.format(t_end=0.1, output="checkpoint_every = 0.03", core=""))
+    full_dir, out = run_killed_and_resumed(tmp_path / "case.toml", tmp_path)
+    s_full = json.loads((full_dir / "summary.json").read_text())
+    assert s_full["status"] == "completed" and s_full["core_cycles"] == 2
+    assert s_full["core_max_displacement"] > 1e-8
+    head = (full_dir / "diagnostics.csv").read_text().splitlines()[0]
+    for col in ("core_z", "core_roll_deg", "core_yaw_deg", "core_pitch_deg", "core_velocity_width",
+                "core_fluid_moment_roll"):
+        assert col in head
+    assert (full_dir / "diagnostics.csv").read_text() == (out / "diagnostics.csv").read_text()
+    s_part = json.loads((out / "summary.json").read_text())
+    for k, v in s_full.items():
+        if k.startswith("core_"):
+            assert s_part[k] == v, k
+
+
+@pytest.mark.parametrize("extra, key", [
+    ('core_shape = "plate"\ncore_size = [0.02, 0.01, 0.001]', "core_shape"),
+    ("gravity = [0.0, 0.0, -9.81]", "gravity"),
+    ("initial_deflection = 1e-3", "initial_deflection"),
+    ("remove_mean_force = true", "remove_mean_force"),
+])
+def test_a_free_core_refuses_what_is_not_built_for_it_by_name(extra, key):
+    from ibfsi.errors import CaseError
+    from ibfsi.io.case import loads_case
+
+    text = FREE_CASE.format(t_end=0.01, output="", core="").replace('core_radius = 0.012\n',
+                                                                     'core_radius = 0.012\n' + extra + "\n")
+    if "core_shape" in extra:
+        text = text.replace("core_radius = 0.012\n", "")
+    with pytest.raises(CaseError, match=key):
+        loads_case(text)
+
+
+def test_a_free_core_in_2d_is_refused():
+    from ibfsi.errors import CaseError
+    from ibfsi.io.case import loads_case
+
+    text = FREE_CASE.format(t_end=0.01, output="", core="").replace("cells = [20, 20, 20]", "cells = [20, 20]") \
+        .replace("length = [0.1, 0.1, 0.1]", "length = [0.1, 0.1]")
+    with pytest.raises(CaseError, match="3D only"):
+        loads_case(text)
