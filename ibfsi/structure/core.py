@@ -37,7 +37,8 @@ acceleration follow from its positions by the same Newmark formulas as every oth
 **Freedoms** (``structure.core_freedom``): ``clamped`` (all three fixed: today's clamped root,
 with the core's surface held), ``tethered`` (free along the rod's reference axis only, the
 fish's tether), ``tethered_pitch`` (along that axis and in pitch: the tethered fish's head, which
-the document's video shows turning), ``planar`` (X, Y and pitch).  ``free`` (six dofs) is not built.
+the document's video shows turning), ``planar`` (X, Y and pitch).  ``free`` (six dofs) is not this module's: a spatial strip on a
+sphere (:mod:`ibfsi.coupling.spatial_penalty`, :mod:`ibfsi.structure.spatial_build`).
 
 **Arms** (``structure.arms = N > 1``, or a ``structure.core_axis`` given; 3D only;
 :class:`ArmedCore`, :class:`ArmedRods`): the rod as the case places it is arm 0; arm k is its
