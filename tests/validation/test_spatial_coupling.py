@@ -419,3 +419,42 @@ def test_a_free_core_in_2d_is_refused():
         .replace("length = [0.1, 0.1, 0.1]", "length = [0.1, 0.1]")
     with pytest.raises(CaseError, match="3D only"):
         loads_case(text)
+
+
+def test_a_free_core_moving_in_its_plane_follows_the_planar_core():
+    """The same case with ``core_freedom = "planar"`` (the planar rod, Euler-Bernoulli, and a
+    three-dof core): nothing but the sphere's Fibonacci points breaks the rod plane's symmetry, so
+    the free core must follow the planar one in that plane, up to the two rods' formulations (the
+    spatial strip's shear, rotary inertia about three axes).  40 steps of the piezo drive:
+    the core's in-plane displacement within 2e-3 of the planar core's largest (measured 4.4e-4),
+    the tip within 1e-4 of its largest displacement (measured 3.0e-5), the motion out of the plane
+    below 3e-3 of the in-plane (measured 1.2e-3: the sphere's points)."""
+    from ibfsi.build import build_model
+    from ibfsi.io.case import loads_case
+
+    hist = {}
+    for freedom in ("free", "planar"):
+        case = loads_case(FREE_CASE.format(t_end=0.1, output="", core="")
+                          .replace('core_freedom = "free"', f'core_freedom = "{freedom}"'))
+        model = build_model(case)
+        pc = model.structure
+        rows = []
+        for _ in range(40):
+            model.step(1e-3)
+            assert model.failure is None
+            if freedom == "free":
+                X, tip = pc.ga.X - pc.st.core_center, pc.ga.rod.x[-1]
+            else:
+                X, tip = pc.st.core_box(pc.ga.q) - pc.st.core.center, pc.box_positions()[-1]
+            rows.append(np.concatenate([X, tip]))
+        hist[freedom] = np.array(rows)
+        tip0 = (pc.ga.rod.X0[-1] if freedom == "free" else pc.st.root + pc.st.rod.X0[-1, 0] * pc.st.axis)
+        hist[freedom][:, 3:] -= tip0
+    a, b = hist["free"], hist["planar"]
+    plane = [0, 2]
+    core_err = np.abs(a[:, plane] - b[:, plane]).max() / np.abs(b[:, plane]).max()
+    tip_err = np.abs(a[:, 3:][:, plane] - b[:, 3:][:, plane]).max() / np.abs(b[:, 3:][:, plane]).max()
+    out_of_plane = np.abs(a[:, [1, 4]]).max() / np.abs(a[:, 3:][:, plane]).max()
+    print(f"free vs planar: core {core_err:.2e}, tip {tip_err:.2e}; out of the plane {out_of_plane:.2e}")
+    assert np.abs(b[:, plane]).max() > 1e-8 and np.abs(b[:, 3:]).max() > 1e-6
+    assert core_err <= 2e-3 and tip_err <= 1e-4 and out_of_plane <= 3e-3
