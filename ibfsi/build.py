@@ -169,7 +169,7 @@ def build_structure_coupling(case, fluid, grid):
         from .coupling.spatial_penalty import SpatialPenaltyCoupling
         from .structure.spatial_build import build_free_core
 
-        body, dyn = build_free_core(case, st, dt, s.rho_infinity)
+        body, dyn = build_free_core(case, st, s.rho_infinity)
         dyn.actuation = RodActuation.from_case(case.data["structure"], st.element_segment, st.widths)
         dyn.start(in_fluid=True)          # a_0 = 0, as the planar rod's in the implicit coupling
         common["remove_mean_force"] = False

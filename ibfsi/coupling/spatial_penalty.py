@@ -13,7 +13,8 @@ side differs:
   generalised-alpha, the equations at t_{n+1}), whose step takes the ties' load ``J^T G (Y(q) -
   X~)`` with its exact derivative along the body-frame update;
 * the box mean of the ties' force is kept along every translation (nothing holds the body), so
-  the fluid receives at every step exactly the force the structure loses.
+  the fluid receives at every step exactly the force the structure loses (and
+  :meth:`PenaltyCoupling.fluid_response` removes none).
 
 **Momentum.**  The fluid's momentum changes by ``dt sum_m F_m`` in a step (spreading keeps the
 total force; no mean removed), and the structure's equations at t_{n+1} sum, over every
@@ -103,7 +104,7 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
     def _layout(self):
         st = self.st
         spacing = self.marker_spacing or self.h
-        body, offs, area = strip_markers(st.rod, st.widths, spacing, skip=0.5 * spacing)
+        body, offs, area = strip_markers(st.rod, st.widths, spacing, center=st.core_center, radius=st.core_radius)
         n = st.rod.n
         self.n_rod_markers = len(body)
         # the strip's offsets are in each node's frame (along d3); the core's in the core's,

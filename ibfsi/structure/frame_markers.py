@@ -92,12 +92,12 @@ class FrameMarkers:
         return sp.coo_matrix((H.ravel(), (rows.ravel(), cols.ravel())), shape=(6 * nb, 6 * nb)).tocsr()
 
 
-def strip_markers(rod, widths, spacing: float, skip: float = 0.0):
+def strip_markers(rod, widths, spacing: float, center=None, radius: float = 0.0):
     """A spatial strip's markers: at its nodes about ``spacing`` of arc length apart (the first
     and the last among them), and at each across the width at that spacing (cell-centred on the
     node's width, along d3), each with its share of the strip's surface; none on the nodes
-    within ``skip`` of the root (a core's surface carries them: the planar layout drops the
-    nodes within ``a + spacing / 2`` of the core's centre, ``skip = spacing / 2``).  The same
+    (at the reference) within ``radius + spacing / 2`` of ``center`` (a core's surface carries
+    them; the planar layout's rule).  The same
     layout as the planar rod's 3D sheet (ibfsi.coupling.penalty, ``_layout_rod``).  Returns
     (body, offsets (body frame), areas)."""
     widths = np.broadcast_to(np.asarray(widths, float), (rod.n - 1,))
@@ -112,7 +112,8 @@ def strip_markers(rod, widths, spacing: float, skip: float = 0.0):
     ds = np.zeros(len(tied))
     ds[:-1] += gaps / 2
     ds[1:] += gaps / 2
-    keep = s_node[tied] >= skip
+    keep = np.ones(len(tied), bool) if center is None else \
+        np.linalg.norm(rod.X0[tied] - np.asarray(center, float), axis=1) >= radius + 0.5 * spacing
     tied, ds = tied[keep], ds[keep]
     wn = np.zeros(rod.n)
     cnt = np.zeros(rod.n)

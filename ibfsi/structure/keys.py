@@ -117,7 +117,8 @@ KEYS = {
     "core_mass": Key("float", None, "the core's mass, instead of core_density (2D: of its span, the root "
                      "segment's width)", unit="kg", gt=0),
     "core_inertia": Key("float", None, "the core's moment of inertia about its centre for the pitch "
-                        "(default: uniform, 1/2 m a^2 in 2D, 2/5 m a^2 in 3D)", unit="kg m^2", gt=0),
+                        "(core_freedom = 'free': about all three axes) (default: uniform, 1/2 m a^2 in 2D, "
+                        "2/5 m a^2 in 3D)", unit="kg m^2", gt=0),
     "core_offset": Key("floats", None, "where the rod's root sits from the core's centre, along the rod's "
                        "axis and normal (default: [core_radius, 0], on its surface; a plate: [length / 2, 0], its rear edge)", unit="m", length=(2,)),
     "core_force": Key("floats", None, "a constant force on the core (box components; 2D: on its span), "
@@ -243,6 +244,10 @@ def check_free_core(s: dict, err) -> None:
             err("segment", f"[{i}]: core_freedom = 'free' builds the strip's shear and torsion stiffness from "
                 "its layers: give [[structure.segment.layer]] tables, not " +
                 (", ".join(given) if given else "no layers"))
+        elif seg["width"] < sum(ly["thickness"] for ly in seg["layer"]):
+            err("segment", f"[{i}]: core_freedom = 'free' needs a strip at least as wide as it is thick "
+                f"(the torsion constant's formula; width {seg['width']:g} m, thickness "
+                f"{sum(ly['thickness'] for ly in seg['layer']):g} m)")
 
 
 def check_core_fits(s: dict, grid: dict, err) -> None:

@@ -9,14 +9,16 @@ width ``b``:
     EA, EI_3 (flapping), rho A, rho I_3     the planar rod's (ibfsi.structure.section)
     EI_2 = EA b^2 / 12                      (edgewise: every layer spans the width)
     GA_2 = GA_3 = k sum_l G_l b h_l,        k = 5/6
-    GJ = 4 b / 3 sum_l G_l ((z_l+ - z_s)^3 - (z_l- - z_s)^3) (1 - 0.63 t / b)
+    GJ = 4 b / 3 sum_l G_l ((z_l+ - z_s)^3 - (z_l- - z_s)^3) (1 - 0.63 (t / b) (1 - (t / b)^4 / 12))
 
 the last St Venant's thin-strip torsion (shear stress linear through the thickness about the
 shear-weighted mid-plane ``z_s = sum G_l h_l z_l / sum G_l h_l``; one layer: ``G b t^3 / 3``)
-with the thin rectangle's end correction (Roark's Formulas, table 10.7); and the rotary inertia
+with the rectangle's end correction (Roark's Formulas, table 10.7, for b >= t: a free core's
+strip must be at least as wide as it is thick, ibfsi.structure.keys); and the rotary inertia
 per length ``rho J = (rho I_3 + rho A b^2 / 12, rho A b^2 / 12, rho I_3)`` (about d1, d2, d3).
 The core (a sphere) keeps its mass and inertia in excess of the fluid inside, isotropic:
-``m_s = m - rho V``, ``J_s = (I - I_fluid) 1``.
+``m_s = m - rho V``, ``J_s = (I - I_fluid) 1`` (``structure.core_inertia``, if given, about all
+three axes); as the planar core's, both are negative for a core lighter than the fluid.
 """
 
 from __future__ import annotations
@@ -40,10 +42,12 @@ def strip_resultants(seg: dict) -> dict:
     zs = sum(g * hl * z for g, hl, z in zip(G, h, zc)) / Gh
     GJ = 4.0 * b / 3.0 * sum(g * ((z + hl / 2 - zs) ** 3 - (z - hl / 2 - zs) ** 3) for g, hl, z in zip(G, h, zc))
     EA = b * sum(ly["youngs_modulus"] * ly["thickness"] for ly in layers)
-    return {"EI2": EA * b * b / 12.0, "GA": SHEAR_COEFFICIENT * b * Gh, "GJ": GJ * (1.0 - 0.63 * t / b)}
+    r = t / b
+    return {"EI2": EA * b * b / 12.0, "GA": SHEAR_COEFFICIENT * b * Gh,
+            "GJ": GJ * (1.0 - 0.63 * r * (1.0 - r ** 4 / 12.0))}
 
 
-def build_free_core(case, st, dt: float, rho_inf: float):
+def build_free_core(case, st, rho_inf: float):
     """(FreeCoredStrip, CoredSpatialRodDynamics) of a built planar structure ``st`` whose core is
     free (ibfsi.structure.build.build_structure)."""
     from ..coupling.spatial_penalty import FreeCoredStrip

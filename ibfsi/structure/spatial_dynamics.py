@@ -118,12 +118,8 @@ class SpatialRodDynamics:
         return sp.coo_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(6 * n, 6 * n)).tocsr()
 
     def _round_off_floor(self) -> float:
-        """The internal forces' round-off: ``eps EA`` times the relative round-off of an
-        element's chord, ``eps (1 + |x|_max / l0_min)`` (positions stored in the box's
-        coordinates lose digits in their differences), and 10 for safety."""
-        rod = self.rod
-        chord = 1.0 + float(np.max(np.abs(rod.x))) / float(np.min(rod.l0))
-        return 10 * np.finfo(float).eps * float(np.max(rod.Cg)) * chord
+        """The internal forces' round-off, ``10 eps EA`` (a rod near the origin)."""
+        return 10 * np.finfo(float).eps * float(np.max(self.rod.Cg))
 
     # ------------------------------------------------------------------ stepping
     def start(self, f_ext=None) -> None:
@@ -232,6 +228,15 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
         self.load = None           # set_load: the ties' load on the bodies at the step's end
         self.actuation = None      # a RodActuation: the rod's active resultants at time t
 
+    def _round_off_floor(self) -> float:
+        """The internal forces' round-off where the rod sits in a box: ``10 eps EA`` times the
+        relative round-off of an element's chord, ``1 + |x|_max / l0_min`` (positions stored in
+        the box's coordinates lose digits in their differences: 2.5e-9 N on a 30 mm brass strip
+        at 5 cm from the origin, where the vacuum tests near it saw 1e-10)."""
+        rod = self.rod
+        chord = 1.0 + float(np.max(np.abs(rod.x))) / float(np.min(rod.l0))
+        return 10 * np.finfo(float).eps * float(np.max(rod.Cg)) * chord
+
     # the map from the reduced unknowns to the rod's nodes
     def _L(self) -> sp.csr_matrix:
         n = self.rod.n
@@ -279,7 +284,11 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
         """``load(self) -> (f, K)``: a configuration-dependent load on the bodies at the step's
         end, added to the residual as a restoring force (the penalty ties' ``J^T D G (Y - X~)``,
         ibfsi.structure.frame_markers), ``f`` (n + 1, 6) with body-frame moments and ``K`` its
-        derivative along the body-frame update (6 (n + 1) square); None: none."""
+        derivative along the body-frame update (6 (n + 1) square); None: none.  The iteration
+        matrix is Newton's up to the slave root's second-order terms (its position row takes
+        ``-R_c [o]_x`` without the core's right Jacobian; the derivatives of ``L(R_c)`` and of
+        the centripetal term are left out): 3e-5 of it, measured against differences with the
+        core spinning at 40 rad/s, dt = 1 ms; the converged step is the exact equations'."""
         self.load = load
 
     def bodies(self):

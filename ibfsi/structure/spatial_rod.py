@@ -165,11 +165,11 @@ class SpatialRod:
               shear_coefficient=5.0 / 6.0):
         """A straight thin strip (width b >> thickness t): ``EA = E b t``, ``GA = k G b t``,
         ``EI3 = E b t^3 / 12`` (flapping), ``EI2 = E t b^3 / 12`` (edgewise) and the thin
-        rectangle's torsion constant ``GJ = G b t^3 / 3 (1 - 0.63 t / b)`` (Roark's Formulas,
+        rectangle's torsion constant ``GJ = G b t^3 / 3 (1 - 0.63 (t / b) (1 - (t / b)^4 / 12))`` (Roark's Formulas,
         table 10.7)."""
         E, b, t = float(youngs_modulus), float(width), float(thickness)
         G = E / (2.0 * (1.0 + poisson_ratio))
-        J = b * t ** 3 / 3.0 * (1.0 - 0.63 * t / b)
+        J = b * t ** 3 / 3.0 * (1.0 - 0.63 * t / b * (1.0 - (t / b) ** 4 / 12.0))
         return cls(X0, E * b * t, shear_coefficient * G * b * t, shear_coefficient * G * b * t,
                    G * J, E * t * b ** 3 / 12.0, E * b * t ** 3 / 12.0, normal=normal)
 

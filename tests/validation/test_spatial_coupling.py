@@ -205,16 +205,16 @@ def test_a_free_core_and_strip_exchange_momentum_with_the_fluid_exactly_at_every
 
 def test_the_total_momentum_of_fluid_strip_and_free_core_is_conserved_at_second_order():
     """The same release over 16 ms at dt = 1 ms and 0.5 ms: the drift of fluid + structure
-    momentum (the generalised-alpha balance of :func:`balance`) stays below 1e-4 of the largest
+    momentum (the generalised-alpha balance of :func:`balance`) stays below 5e-5 of the largest
     momentum and falls by more than 3x when dt halves (second order; measured 1.1e-9 and 2.6e-10
-    kg m/s, 4.2x).  Not round-off: the clamped root's velocity is the core's rigid one, not an
+    kg m/s, 1.7e-5 and 5.6e-6 of it, 4.2x).  Not round-off: the clamped root's velocity is the core's rigid one, not an
     unknown of the scheme (ibfsi.coupling.spatial_penalty)."""
     drifts = []
     for dt, n in ((1e-3, 16), (5e-4, 32)):
         w = run(coupled(dt), dt, n)
         drifts.append(max(w["drift"]))
         print(f"dt {dt:g}: drift {drifts[-1]:.3e} of the largest momentum {w['P']:.3e} kg m/s")
-        assert drifts[-1] <= 1e-4 * w["P"]
+        assert drifts[-1] <= 5e-5 * w["P"]
     assert drifts[0] / drifts[1] > 3.0
 
 
@@ -242,7 +242,7 @@ def test_a_driven_strip_moves_its_neutral_free_core_with_the_exchange_exact():
     moved = float(np.linalg.norm(dyn.X - np.array([0.035, 0.05, 0.05])))
     print(f"core moved {moved:.3e} m, turned {np.abs(dyn.vz[3:6]).max():.3e} rad/s; "
           f"exchange {w['fluid']:.1e}, {w['structure']:.1e} of {w['F']:.1e} N")
-    assert moved > 1e-7
+    assert moved > 1e-7 and np.abs(dyn.vz[3:6]).max() > 1e-3
     assert w["fluid"] <= 1e-9 * w["F"] and w["structure"] <= 1e-9 * w["F"]
 
 
@@ -324,30 +324,47 @@ layer = [ {{ thickness = 0.4e-3, youngs_modulus = 105.0e9, density = 8500.0 }},
 
 def test_a_case_with_a_free_core_builds_the_spatial_strip_and_exchanges_momentum_exactly():
     """``core_freedom = "free"`` from a case: the spatial coupling with the planar build's
-    geometry, sections and core (the strip's EA, flapping EI and rho A equal to the planar rod's;
-    one layer's torsion G b t^3 / 3 (1 - 0.63 t / b) as SpatialRod.strip's), the box mean kept,
+    geometry, sections and core (every element's EA, EI_3, rho A, rho I_3 the layered section's,
+    EI_2, GA, GJ strip_resultants'; one layer's torsion G b t^3 / 3 (1 - 0.63 (t/b)(1 - (t/b)^4 /
+    12)) as SpatialRod.strip's; no strip marker inside the sphere), the box mean kept,
     the memory estimate's marker count within 10 % of the built one (measured: 85 and 85; 226
     and 214 at 32^3), the piezo bimorph driving it; 30 steps: the exchange exact (1e-9 of the largest tie force),
     the neutral core moved."""
     from ibfsi.build import build_model
     from ibfsi.coupling.spatial_penalty import SpatialPenaltyCoupling
     from ibfsi.io.case import loads_case
-    from ibfsi.structure.build import build_structure
     from ibfsi.structure.spatial_build import strip_resultants
 
     case = loads_case(FREE_CASE.format(t_end=0.03, output="", core=""))
     model = build_model(case)
     pc = model.structure
     assert isinstance(pc, SpatialPenaltyCoupling) and pc.mean_projector is None
-    planar = build_structure(case).rod
-    rod = pc.ga.rod
-    np.testing.assert_allclose(rod.Cg[:, 0], planar.EA, rtol=1e-14)
-    np.testing.assert_allclose(rod.Ck[:, 2], planar.EI, rtol=1e-14)
-    one = SpatialRod.strip(np.array([[0, 0, 0], [1, 0, 0.0]]), 0.01, 0.4e-3, 105e9)
-    seg = {"width": 0.01, "layer": [{"thickness": 0.4e-3, "youngs_modulus": 105e9, "poisson_ratio": None}]}
+    from ibfsi.structure.section import BeamSection, Layer
+
+    rod, dyn = pc.ga.rod, pc.ga
+    seg = case.data["structure"]["segment"][0]
+    sec = BeamSection.layered(seg["width"], [Layer(ly["thickness"], ly["youngs_modulus"], ly["density"])
+                                             for ly in seg["layer"]])
     r = strip_resultants(seg)
-    assert abs(r["GJ"] - one.Ck[0, 0]) <= 1e-13 * one.Ck[0, 0]
-    assert abs(r["EI2"] - one.Ck[0, 1]) <= 1e-13 * one.Ck[0, 1]
+    b = seg["width"]
+    # the built rod against the section's resultants (EA, EI_3, rho A, rho I_3: the layers' by
+    # composite-beam theory) and strip_resultants (EI_2, GA, GJ), element by element
+    for got, want in ((rod.Cg[:, 0], sec.axial_stiffness), (rod.Ck[:, 2], sec.bending_stiffness),
+                      (rod.Ck[:, 1], r["EI2"]), (rod.Ck[:, 0], r["GJ"]), (rod.Cg[:, 1], r["GA"]),
+                      (rod.Cg[:, 2], r["GA"]), (dyn.J[1:-1, 2], sec.rotary_inertia * rod.l0[0]),
+                      (dyn.J[1:-1, 1], sec.mass_per_length * b * b / 12 * rod.l0[0])):
+        np.testing.assert_allclose(got, want, rtol=1e-12)
+    mass = float(dyn.M_nodes.sum())
+    assert abs(mass - sec.mass_per_length * seg["length"]) <= 1e-12 * mass
+    # one layer: GJ and EI_2 as SpatialRod.strip's (Roark's thin rectangle, t b^3 / 12)
+    one = SpatialRod.strip(np.array([[0, 0, 0], [1, 0, 0.0]]), 0.01, 0.4e-3, 105e9)
+    r1 = strip_resultants({"width": 0.01, "layer": [{"thickness": 0.4e-3, "youngs_modulus": 105e9,
+                                                      "poisson_ratio": None}]})
+    assert abs(r1["GJ"] - one.Ck[0, 0]) <= 1e-13 * one.Ck[0, 0]
+    assert abs(r1["EI2"] - one.Ck[0, 1]) <= 1e-13 * one.Ck[0, 1]
+    # no strip marker inside the sphere (the planar layout's rule)
+    Y = pc.targets()[: pc.n_rod_markers]
+    assert np.linalg.norm(Y - pc.st.core_center, axis=1).min() >= pc.st.core_radius
     # the memory estimate's marker count (ibfsi.memory.structure_bytes: 3 (3 m)^2 doubles for the
     # ties' dense matrices, plus the Green's tensor and a fluid state) is the coupling's
     from ibfsi.memory import structure_bytes
@@ -396,15 +413,26 @@ def test_a_free_core_run_killed_and_resumed_is_bitwise(tmp_path):
 @pytest.mark.parametrize("extra, key", [
     ('core_shape = "plate"\ncore_size = [0.02, 0.01, 0.001]', "core_shape"),
     ("gravity = [0.0, 0.0, -9.81]", "gravity"),
+    ("core_force = [0.0, 0.0, 1e-3]", "core_force"),
     ("initial_deflection = 1e-3", "initial_deflection"),
     ("remove_mean_force = true", "remove_mean_force"),
+    ('[[structure.point]]\nname = "mid"\narc_length = 0.015', "point"),
+    ("WIDTH", "segment"),
+    ("GIVEN", "segment"),
 ])
 def test_a_free_core_refuses_what_is_not_built_for_it_by_name(extra, key):
     from ibfsi.errors import CaseError
     from ibfsi.io.case import loads_case
 
-    text = FREE_CASE.format(t_end=0.01, output="", core="").replace('core_radius = 0.012\n',
-                                                                     'core_radius = 0.012\n' + extra + "\n")
+    text = FREE_CASE.format(t_end=0.01, output="", core="")
+    if extra == "WIDTH":            # narrower than thick: the torsion constant's formula fails
+        text = text.replace("width = 0.01", "width = 0.5e-3")
+    elif extra == "GIVEN":          # a given resultant: no layers to build shear and torsion from
+        text = text.replace("length = 0.03\n", "length = 0.03\nbending_stiffness = 1e-3\n")
+    elif extra.startswith("[["):
+        text += extra + "\n"
+    else:
+        text = text.replace('core_radius = 0.012\n', 'core_radius = 0.012\n' + extra + "\n")
     if "core_shape" in extra:
         text = text.replace("core_radius = 0.012\n", "")
     with pytest.raises(CaseError, match=key):
