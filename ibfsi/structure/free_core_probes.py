@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..probe import Probe
-from .probes import core_summary, crossing_frequency
+from .probes import core_summary, rod_summary
 from scipy.spatial.transform import Rotation
 
 
@@ -87,11 +87,7 @@ class FreeCoreProbe(Probe):
         return out
 
     def summary(self, model, rows):
-        out = {"max_gap_over_h": max(r["gap_over_h"] for r in rows),
-               "max_slip_over_h": max(r["slip_over_h"] for r in rows),
-               "tip_amplitude": max(abs(r["tip_deflection"]) for r in rows),
-               "tip_frequency_hz": crossing_frequency(self.t, self.tip),
-               "mobility_updates": int(getattr(self.pc, "mobility_updates", 0))}
+        out = rod_summary(rows, self.t, self.tip, self.pc)
         out.update(core_summary(self.t, self.core_track, np.zeros(3), self.period))
         out["core_net_displacement_width"] = float((self.dyn.X - self.X_ref) @ self.e["width"])
         out["core_final_rotation_deg"] = float(np.degrees(np.linalg.norm(self._rotation())))

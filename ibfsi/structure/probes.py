@@ -119,12 +119,7 @@ class StructureProbe(Probe):
         return out
 
     def summary(self, model, rows):
-        out = {"max_gap_over_h": max(r["gap_over_h"] for r in rows),
-               "max_slip_over_h": max(r["slip_over_h"] for r in rows),
-               "tip_amplitude": max(abs(r["tip_deflection"]) for r in rows),
-               "tip_frequency_hz": crossing_frequency(self.t, self.tip),
-               # the implicit coupling's dense mobility computations (their count sets the cost)
-               "mobility_updates": int(getattr(self.pc, "mobility_updates", 0))}
+        out = rod_summary(rows, self.t, self.tip, self.pc)
         if self.core is not None:
             ref = self.core.reference() if self.core.turns else np.zeros(3)
             out.update(core_summary(self.t, self.core_track, ref, self.period))
@@ -150,6 +145,17 @@ class StructureProbe(Probe):
             self.pc.mobility_updates = int(state.get("mobility_updates", 0))
         self.core_track = [list(map(float, r)) for r in state.get("core_track", [])]
         self.power = [float(p) for p in state.get("linkage_power", [])]
+
+
+def rod_summary(rows, t, tip, pc) -> dict:
+    """The summary every coupled rod reports: the largest gap and slip, the tip's amplitude and
+    crossing frequency, and the implicit coupling's dense mobility computations (their count
+    sets the cost)."""
+    return {"max_gap_over_h": max(r["gap_over_h"] for r in rows),
+            "max_slip_over_h": max(r["slip_over_h"] for r in rows),
+            "tip_amplitude": max(abs(r["tip_deflection"]) for r in rows),
+            "tip_frequency_hz": crossing_frequency(t, tip),
+            "mobility_updates": int(getattr(pc, "mobility_updates", 0))}
 
 
 def linkage_work_per_cycle(t, power, period) -> list | None:
