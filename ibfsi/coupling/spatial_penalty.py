@@ -172,13 +172,25 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
         return self.ga.rod.x.copy(), self.ga.v.reshape(-1, 6)[:, :3].copy()
 
     def to_meshio(self):
-        """The strip's centre line (VTU line cells) with each node's velocity."""
+        """The strip's centre line (VTU line cells) and the core's surface points (vertices), with
+        each point's velocity and, on the strip, its width axis d3 scaled by its width (a glyph
+        in ParaView draws the ribbon's turn)."""
         import meshio
 
-        rod = self.ga.rod
-        v = self.ga.v.reshape(-1, 6)[:, :3]
-        cells = np.stack([np.arange(rod.n - 1), np.arange(1, rod.n)], axis=1)
-        return meshio.Mesh(rod.x.copy(), [("line", cells)], point_data={"velocity": v.copy()})
+        dyn, rod = self.ga, self.ga.rod
+        v = dyn.v.reshape(-1, 6)[:, :3]
+        core = self.targets()[self.n_rod_markers:]
+        omega = dyn.Rc @ dyn.vz[3:6]
+        v_core = dyn.vz[:3] + np.cross(omega, core - dyn.X)
+        wn = np.zeros(rod.n)
+        wn[:-1] += 0.5 * self.st.widths
+        wn[1:] += 0.5 * self.st.widths
+        wn[[0, -1]] *= 2
+        width = np.concatenate([rod.R[:, :, 2] * wn[:, None], np.zeros_like(core)])
+        cells = [("line", np.stack([np.arange(rod.n - 1), np.arange(1, rod.n)], axis=1)),
+                 ("vertex", (rod.n + np.arange(len(core)))[:, None])]
+        return meshio.Mesh(np.concatenate([rod.x, core]), cells,
+                           point_data={"velocity": np.concatenate([v, v_core]), "width_axis": width})
 
     # ------------------------------------------------------------------ state
     def state_arrays(self) -> dict:

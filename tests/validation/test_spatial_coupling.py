@@ -384,6 +384,13 @@ def test_a_case_with_a_free_core_builds_the_spatial_strip_and_exchanges_momentum
     print(f"case: core moved {moved:.3e} m; exchange {w['fluid']:.1e}, {w['structure']:.1e} of {w['F']:.1e} N")
     assert moved > 1e-8
     assert w["fluid"] <= 1e-9 * w["F"] and w["structure"] <= 1e-9 * w["F"]
+    # ParaView's view: the strip's line and the core's points, with their velocities (the core's
+    # rigid, V + omega x r) and the strip's width axis
+    mesh = pc.to_meshio()
+    assert [c.type for c in mesh.cells] == ["line", "vertex"]
+    assert len(mesh.points) == rod.n + len(pc.st.core_areas)
+    np.testing.assert_allclose(np.linalg.norm(mesh.point_data["width_axis"][1:rod.n - 1], axis=1), seg["width"],
+                               rtol=1e-12)
 
 
 def test_a_free_core_run_killed_and_resumed_is_bitwise(tmp_path):
