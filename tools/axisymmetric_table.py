@@ -192,15 +192,15 @@ def long_state(per_cycle: list[float], first: int = 11, last: int = 20) -> dict:
     return {"long": m, "sd": sd, "se": sd / math.sqrt(n), "n": n}
 
 
-def dt_verdict(s_half: float, s_full: float) -> str:
+def dt_verdict(s_half: float, s_full: float, window: str = "cycles 11-20") -> str:
     """Addendum 23's rule for the time step over the long window: "dt does not move the
     long-window swim" if |S(dt/2) - S(dt)| < 0.3 mm, "within 20 %" if S(dt/2) / S(dt) lies in
-    0.8-1.25, else "the time step sets the size over cycles 11-20"."""
+    0.8-1.25, else "the time step sets the size over cycles 11-20" (``window``)."""
     if abs(s_half - s_full) < 0.3:
         return "dt does not move the long-window swim"
     if s_full != 0 and 0.8 <= s_half / s_full <= 1.25:
         return "within 20 %"
-    return "the time step sets the size over cycles 11-20"
+    return f"the time step sets the size over {window}"
 
 
 def grid_verdict(s_fine: float, s_coarse: float, window: str = "cycles 11-20") -> str:

@@ -9,7 +9,9 @@ Per run: S_40 (the mean swim per cycle over cycles 31-40) with its sd, SE = sd /
 sign (|S_40| > 2 SE), the means over cycles 21-30 and 31-40 with the least-squares slope over
 31-40 and the settling verdict, and S_long over cycles 11-20 (addendum 25's window) beside it;
 for two grids (nodes and dt scaled alike), the grid verdict over cycles 31-40 and whether
-addendum 25's verdict for the pair held.  Each value is recomputed from the run's
+addendum 25's verdict for the pair held (only runs whose dt scales with the cell are grids);
+for two runs on one grid at dt and dt/2, addendum 29's time-step verdict over cycles 31-40 and
+whether both reverse.  Each value is recomputed from the run's
 ``summary.json`` (``swim_distance_per_cycle``).
 """
 
@@ -20,8 +22,8 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from axisymmetric_table import (copy_point_files, cycles_figure, grid_verdict, load_point,  # noqa: E402
-                                long_sign, long_state)
+from axisymmetric_table import (copy_point_files, cycles_figure, dt_verdict, grid_verdict,  # noqa: E402
+                                load_point, long_sign, long_state)
 
 
 def slope(values: list[float]) -> float:
@@ -56,7 +58,13 @@ def section(rows: list[dict]) -> list[str]:
                    f"{long_state(r['swim_mm'], 11, 20)['long']:+.3f} | {se['s21_30']:+.3f} | {st['long']:+.3f} | "
                    f"{st['sd']:.3f} | {st['se']:.3f} | {long_sign(st)} | {se['slope']:+.3f} | {se['verdict']} | "
                    f"{r['min_J']:.3f} | {r['wall_s']:.0f} |")
-    grids = sorted(rows, key=lambda r: r["r_over_dx"])
+    # grids: neighbours among the runs whose dt scales with the cell (dt r/dx the same); a run
+    # at half another's dt on the same grid is a time-step pair (addendum 29)
+    scaled = {}
+    for r in rows:
+        scaled.setdefault(round(r["dt"] * r["r_over_dx"], 9), []).append(r)
+    base = max(scaled.values(), key=len)
+    grids = sorted(base, key=lambda r: r["r_over_dx"])
     for coarse, fine in zip(grids, grids[1:]):
         s_c, s_f = long_state(coarse["swim_mm"], 31, 40)["long"], long_state(fine["swim_mm"], 31, 40)["long"]
         l_c, l_f = long_state(coarse["swim_mm"], 11, 20)["long"], long_state(fine["swim_mm"], 11, 20)["long"]
@@ -65,6 +73,22 @@ def section(rows: list[dict]) -> list[str]:
         out += ["", f"**Grid over cycles 31-40** (r/{coarse['r_over_dx']:.0f}, r/{fine['r_over_dx']:.0f}): "
                 f"S_40 {s_c:+.3f}, {s_f:+.3f}: **{now}**; over cycles 11-20 ({l_c:+.3f}, {l_f:+.3f}) "
                 f"{before}: addendum 25's verdict **{held}**."]
+    for a in rows:
+        for b in rows:
+            if abs(a["r_over_dx"] - b["r_over_dx"]) > 1e-6 or abs(b["dt"] / a["dt"] - 2.0) > 1e-9:
+                continue
+            half, whole = long_state(a["swim_mm"], 31, 40)["long"], long_state(b["swim_mm"], 31, 40)["long"]
+            v = dt_verdict(half, whole, "cycles 31-40")
+            flips = []
+            for r in (b, a):
+                early, late = long_sign(long_state(r["swim_mm"], 11, 20)), long_sign(long_state(r["swim_mm"], 31, 40))
+                flips.append(early == "forward" and late == "backward")
+            both = ("both reverse (forward over cycles 11-20, backward over 31-40)" if all(flips) else
+                    "neither reverses" if not any(flips) else
+                    f"only the run at dt {1e3 * (b if flips[0] else a)['dt']:.4g} ms reverses")
+            out += ["", f"**Time step over cycles 31-40** (addendum 29, r/{a['r_over_dx']:.0f}): S_40 {half:+.3f} "
+                    f"at dt {1e3 * a['dt']:.4g} ms against {whole:+.3f} at {1e3 * b['dt']:.4g} ms: difference "
+                    f"{half - whole:+.3f} mm, ratio {half / whole:.3f}: **{v}**; {both}."]
     out += ["", "| run | swim per cycle (mm), cycles 21-40 |", "|---|---|"]
     for r in rows:
         out.append(f"| {r['index']} | " + ", ".join(f"{v:+.3f}" for v in r["swim_mm"][20:40]) + " |")

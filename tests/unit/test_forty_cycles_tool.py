@@ -34,3 +34,22 @@ def test_the_grid_verdict_and_its_window():
     rows[1]["swim_mm"] = [4.0] * 20 + [-9.0] * 20                      # backward late: no longer a reversal
     text = "\n".join(section(rows))
     assert "**within 20 %**" in text and "**a window effect**" in text
+
+
+def test_a_time_step_pair_is_not_a_grid_pair_and_gets_addendum_29s_verdict():
+    """r/48 and r/64 at dt scaled with the cell, and r/64 at dt/2: one grid pair (r/48, r/64 at
+    its scaled dt), one time-step pair with addendum 23's rule over cycles 31-40 and the
+    reversal of each run."""
+    def run(name, n, dt, swim):
+        return {"index": name, "r_over_dx": n, "dt": dt, "swim_mm": swim, "min_J": 0.1, "wall_s": 1.0}
+
+    rows = [run("r48", 48, 1 / 3000, [-10.0] * 40), run("r64", 64, 1 / 4000, [4.0] * 20 + [-9.0] * 20),
+            run("r64dt2", 64, 1 / 8000, [4.0] * 20 + [-9.1] * 20)]
+    text = "\n".join(section(rows))
+    assert text.count("**Grid over cycles 31-40**") == 1 and "(r/48, r/64)" in text
+    assert "**dt does not move the long-window swim**" in text
+    assert "both reverse" in text
+    rows[2]["swim_mm"] = [4.0] * 40                                  # dt/2 stays forward
+    text = "\n".join(section(rows))
+    assert "**the time step sets the size over cycles 31-40**" in text
+    assert "only the run at dt 0.25 ms reverses" in text
