@@ -173,6 +173,9 @@ def build_structure_coupling(case, fluid, grid):
         dyn.actuation = RodActuation.from_case(case.data["structure"], st.element_segment, st.widths)
         dyn.start(in_fluid=True)          # a_0 = 0, as the planar rod's in the implicit coupling
         common["remove_mean_force"] = False
+        balance = weight_balance(st, case.data["structure"], grid)
+        if balance is not None:
+            common["driving_force"] = list(np.asarray(s.driving_force or np.zeros(grid.dim), float) + balance)
         return SpatialPenaltyCoupling(fluid, body, grid, dt, integrator=dyn, **common)
     system, con = st.rod, st.constraints
     if st.core is not None:
@@ -242,12 +245,12 @@ def core_mean_projector(st, dim: int):
     takes the reaction.  Along a free direction the mean is kept, so that the fluid, the rod and
     the core exchange momentum exactly (tests/validation/test_free_core.py): ``clamped``: all;
     ``tethered`` and ``tethered_pitch``: all but the rod's axis (with arms, tethered: all but the
-    core's axis); ``planar``: the out-of-plane axis (3D), none in 2D."""
+    core's axis); ``planar``: the out-of-plane axis (3D), none in 2D; ``free``: none."""
     if st.armed:
         free = [st.core.axis] if st.core.freedom == "tethered" else []
     else:
         free = {"clamped": [], "tethered": [st.axis], "tethered_pitch": [st.axis],
-                "planar": [st.axis, st.normal]}[st.core.freedom]
+                "planar": [st.axis, st.normal], "free": list(np.eye(dim))}[st.core.freedom]
     Pc = np.eye(dim)
     for e in free:
         Pc -= np.outer(e, e)

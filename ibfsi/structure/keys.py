@@ -227,8 +227,7 @@ def check_free_core(s: dict, err) -> None:
         err("core_shape", f"core_freedom = 'free' is built for a sphere, not {s['core_shape']!r}")
     if (s.get("arms") or 1) > 1 or s.get("core_axis") is not None:
         return                                     # (refused with the arms' own message)
-    for k, why in (("linkage", "a linkage"), ("gravity", "gravity"), ("core_force", "a constant core force"),
-                   ("point", "named points ([[structure.point]])")):
+    for k, why in (("linkage", "a linkage"), ("point", "named points ([[structure.point]])")):
         if s.get(k):
             err(k, f"{why} is not built for core_freedom = 'free'; use 'planar' or leave it out")
     if s["initial_deflection"]:

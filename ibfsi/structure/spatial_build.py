@@ -18,7 +18,10 @@ strip must be at least as wide as it is thick, ibfsi.structure.keys); and the ro
 per length ``rho J = (rho I_3 + rho A b^2 / 12, rho A b^2 / 12, rho I_3)`` (about d1, d2, d3).
 The core (a sphere) keeps its mass and inertia in excess of the fluid inside, isotropic:
 ``m_s = m - rho V``, ``J_s = (I - I_fluid) 1`` (``structure.core_inertia``, if given, about all
-three axes); as the planar core's, both are negative for a core lighter than the fluid.
+three axes); as the planar core's, both are negative for a core lighter than the fluid.  Its
+constant load ``core_force + (m - rho V) g`` (box components) acts on its centre; the fluid's
+share of a weight, ``structure.gravity_balance``, is ibfsi.build.weight_balance's, along all three
+directions (nothing holds a free core).
 """
 
 from __future__ import annotations
@@ -65,6 +68,10 @@ def build_free_core(case, st, rho_inf: float):
     m_s = core.mass - core.fluid_mass
     J_s = (core.inertia - core.fluid_inertia) * np.eye(3)
     dyn = CoredSpatialRodDynamics(srod, rod.rhoA, rhoJ, m_s, J_s, core.center, rho_inf=rho_inf)
+    if s["core_force"] is not None:               # a constant force (box components), e.g. a tow
+        dyn.core_force = dyn.core_force + np.asarray(s["core_force"], float)
+    if s["gravity"] is not None:                  # its weight less its buoyancy, (m - rho V) g
+        dyn.core_force = dyn.core_force + m_s * np.asarray(s["gravity"], float)
     body = FreeCoredStrip(srod, st.widths.copy(), np.asarray(core.center, float), core.offsets.copy(),
                           core.areas.copy(), float(core.radius))
     return body, dyn

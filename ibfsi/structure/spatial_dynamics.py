@@ -225,6 +225,7 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
         self.vz = np.zeros(self.nz)
         self.vdz = np.zeros(self.nz)
         self.az = np.zeros(self.nz)
+        self.core_force = np.zeros(3)   # a constant force on the core's centre (box frame), N
         self.load = None           # set_load: the ties' load on the bodies at the step's end
         self.actuation = None      # a RodActuation: the rod's active resultants at time t
 
@@ -268,7 +269,7 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
             r_full = r_full + load[:-1].ravel()
         r = self._L().T @ r_full
         W = vz[3:6]
-        r[:3] += self.m * vdz[:3]
+        r[:3] += self.m * vdz[:3] - self.core_force
         r[3:6] += self.Jc @ vdz[3:6] + np.cross(W, self.Jc @ W)
         if load is not None:
             r[:6] += load[-1]

@@ -419,8 +419,6 @@ def test_a_free_core_run_killed_and_resumed_is_bitwise(tmp_path):
 
 @pytest.mark.parametrize("extra, key", [
     ('core_shape = "plate"\ncore_size = [0.02, 0.01, 0.001]', "core_shape"),
-    ("gravity = [0.0, 0.0, -9.81]", "gravity"),
-    ("core_force = [0.0, 0.0, 1e-3]", "core_force"),
     ("initial_deflection = 1e-3", "initial_deflection"),
     ("remove_mean_force = true", "remove_mean_force"),
     ('[[structure.point]]\nname = "mid"\narc_length = 0.015', "point"),
@@ -493,3 +491,41 @@ def test_a_free_core_moving_in_its_plane_follows_the_planar_core():
     print(f"free vs planar: core {core_err:.2e}, tip {tip_err:.2e}; out of the plane {out_of_plane:.2e}")
     assert np.abs(b[:, plane]).max() > 1e-8 and np.abs(b[:, 3:]).max() > 1e-6
     assert core_err <= 2e-3 and tip_err <= 1e-4 and out_of_plane <= 3e-3
+
+
+@pytest.mark.parametrize("balanced", [True, False])
+def test_a_heavy_free_cores_weight_and_the_boxs_balance_of_it(balanced):
+    """A 3000 kg/m^3 sphere under gravity (0, 0, -9.81), W = (m - rho V) g: every step the
+    structure's rate of momentum is ``W - sum F`` and the fluid's ``sum F + f V_box``, with the
+    balance ``f = -W / V_box`` along all three directions (nothing holds a free core; ibfsi.build.
+    weight_balance): the box's momentum is conserved, to 1e-9 of the largest tie force per step;
+    without the balance it grows by W per second (measured to the same).  The core sinks."""
+    from ibfsi.build import build_model
+    from ibfsi.io.case import loads_case
+
+    core = 'core_density = 3000.0\ngravity = [0.0, 0.0, -9.81]' + ("" if balanced else "\ngravity_balance = false")
+    case = loads_case(FREE_CASE.format(t_end=0.02, output="", core=core))
+    model = build_model(case)
+    pc, dyn = model.structure, model.structure.ga
+    V = 4.0 / 3.0 * math.pi * 0.012 ** 3
+    W = (3000.0 - RHO) * V * np.array([0.0, 0.0, -9.81])
+    np.testing.assert_allclose(dyn.core_force, W, rtol=1e-14)
+    global N_CELLS
+    saved, N_CELLS = N_CELLS, 20
+    try:
+        worst_f, worst_s, F_max = 0.0, 0.0, 0.0
+        for _ in range(20):
+            pf0 = balance(model, 1e-3)[0]
+            model.step(1e-3)
+            assert model.failure is None
+            pf, _, Phi, rate = balance(model, 1e-3)
+            f_box = -W if balanced else np.zeros(3)
+            worst_f = max(worst_f, float(np.abs((pf - pf0) / 1e-3 - Phi - f_box).max()))
+            worst_s = max(worst_s, float(np.abs(rate + Phi - W).max()))
+            F_max = max(F_max, float(np.abs(pc.F).max()), float(np.abs(W).max()))
+    finally:
+        N_CELLS = saved
+    print(f"weight ({'balanced' if balanced else 'unbalanced'}): fluid {worst_f:.1e}, structure {worst_s:.1e} "
+          f"of {F_max:.1e} N; core z {dyn.X[2] - 0.05:+.3e} m")
+    assert worst_f <= 1e-9 * F_max and worst_s <= 1e-9 * F_max
+    assert dyn.X[2] - pc.st.core_center[2] < -1e-7
