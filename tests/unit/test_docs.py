@@ -85,3 +85,16 @@ def _status_rows(text: str) -> list[str]:
 def test_the_status_table_is_the_same_in_readme_and_on_the_site():
     home = (DOCS / "index.md").read_text(encoding="utf-8")
     assert _status_rows(README) == _status_rows(home)
+
+
+def test_the_guides_structure_example_is_a_valid_case():
+    """The case-file guide's rod-on-a-free-core example (its last TOML block) validates as a case
+    once a grid, fluid and time are put in front of it: a user copying it gets no key error."""
+    from ibfsi.io.case import loads_case
+
+    text = (DOCS / "guide" / "case_files.md").read_text(encoding="utf-8")
+    block = re.findall(r"```toml\n(.*?)```", text, flags=re.S)[-1]
+    head = ('[case]\nname = "guide"\n[grid]\ncells = [80, 48, 64]\nlength = [0.2, 0.12, 0.16]\n'
+            "[fluid]\ndensity = 1000.0\nviscosity = 1e-3\n[time]\nt_end = 0.01\ndt = 2.5e-3\n")
+    case = loads_case(head + block)
+    assert case.data["structure"]["core_freedom"] == "free"
