@@ -152,6 +152,34 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
         return F
 
     # ------------------------------------------------------------------ diagnostics
+    def carried_normal_deflection(self) -> np.ndarray:
+        """Each node's displacement along the reference normal in the core's frame (from the root
+        the core carries: the planar ``rod_local``'s normal deflection), (n,)."""
+        dyn = self.ga
+        c0 = self.st.core_center
+        local = (dyn.rod.x - dyn.X) @ dyn.Rc          # rows: R_c^T (x_i - X)
+        return (local - (dyn.rod.X0 - c0)) @ dyn.rod.R0[0][:, 1]
+
+    def lab_normal_deflection(self) -> np.ndarray:
+        """Each node's displacement along the reference normal in the box (fixed axes), (n,)."""
+        rod = self.ga.rod
+        return (rod.x - rod.X0) @ rod.R0[0][:, 1]
+
+    def root_thrust(self) -> float:
+        """The core's force on the strip's root along the axis it carries: the root node's
+        translational equation ``(M x'')_0 + f_int,0 + f_ties,0`` (the planar clamp's reaction
+        ``R = M a + f_int - f_ext``; positive pushes the root from the tip towards it)."""
+        dyn = self.ga
+        x, R = dyn.bodies()
+        acc = dyn._full(dyn.vdz, accel=True).reshape(-1, 6)[:, :3]
+        f = (dyn.M_nodes @ acc)[0] + dyn.rod.internal_force(body=True)[:3] + self.markers.load(R, self.F)[0, :3]
+        return float(f @ (dyn.Rc @ dyn.rod.R0[0][:, 0]))
+
+    def actuator_power(self) -> float:
+        """``-f_a . v``: the actuators' power on the strip (W)."""
+        dyn = self.ga
+        return -float(dyn.rod.active_force(body=True) @ dyn.v)
+
     def core_fluid_load(self) -> np.ndarray:
         """The fluid's force and moment (about the centre, both in the box frame) on the core,
         from its ties at the step's end: ``-J^T F`` on its points."""

@@ -108,7 +108,8 @@ class DriveProbe(Probe):
         s = case.data["structure"]
         self.points = [("tip", (self.rod.n - 2, self.rod.n - 1, 1.0))]
         self.points += [(p["name"], _point_weights(self.rod, p["arc_length"])) for p in s["point"]]
-        self.lab = getattr(self.pc.st, "core", None) is not None    # the tip in the box's frame too
+        self.lab = getattr(self.pc.st, "core", None) is not None or getattr(self.pc, "spatial", False)
+        #          (the tip in the box's frame too, with a core)
         self.drives = self.act.drives() if self.act is not None else []
         periodic = [d for d in self.drives if WAVEFORMS[d["waveform"]].periodic]
         self.ref = periodic[0] if periodic else None
@@ -135,6 +136,8 @@ class DriveProbe(Probe):
         return float(d)
 
     def _now(self, model) -> dict:
+        if getattr(self.pc, "spatial", False):
+            return self._now_spatial(model)
         ga = self.ga
         R = ga.reaction.get("root")
         nr = self.rod.ndof
@@ -145,6 +148,23 @@ class DriveProbe(Probe):
             out[f"{n}_deflection"] = self._deflection(q_local, w)
         if self.lab:
             out["tip_lab_deflection"] = self._deflection(ga.q, self.points[0][1])
+        for col, d, half in self._channels():
+            out[col] = voltage(d, model.t, half)
+        return out
+
+    def _now_spatial(self, model) -> dict:
+        """The same for a strip on a free core (ibfsi.coupling.spatial_penalty): deflections along
+        the reference normal from the root the core carries (and, lab, in the box), the core's
+        force on the root along its carried axis, the actuators' power."""
+        pc = self.pc
+        out = {"t": float(model.t), "thrust": pc.root_thrust(),
+               "power": pc.actuator_power() if self.act is not None else 0.0}
+        carried = pc.carried_normal_deflection()
+        for n, (i, j, a) in self.points:
+            out[f"{n}_deflection"] = float((1 - a) * carried[i] + a * carried[j])
+        lab = pc.lab_normal_deflection()
+        i, j, a = self.points[0][1]
+        out["tip_lab_deflection"] = float((1 - a) * lab[i] + a * lab[j])
         for col, d, half in self._channels():
             out[col] = voltage(d, model.t, half)
         return out
@@ -209,8 +229,8 @@ class DriveProbe(Probe):
 
 def _build(case, model, dt):
     pc = getattr(model, "structure", None)
-    if pc is None or pc.held or getattr(pc, "ga", None) is None or getattr(pc, "spatial", False):
-        return None                 # (a free core's strip: ibfsi.structure.free_core_probes)
+    if pc is None or pc.held or getattr(pc, "ga", None) is None:
+        return None
     s = case.data["structure"]
     if pc.ga.actuation is None and not s["point"]:
         return None

@@ -104,7 +104,7 @@ KEYS = {
     "core_freedom": Key("str", None, "the core's freedom: clamped (held in place; the default), tethered "
                         "(free along the rod's reference axis only), tethered_pitch (along that axis and in pitch), planar (x, z and pitch in the rod's "
                         "bending plane); free (all six, 3D: a spatial strip with torsion and both bendings on a "
-                        "sphere; ibfsi.coupling.spatial_penalty)", choices=CORE_FREEDOMS),
+                        "sphere or a plate; ibfsi.coupling.spatial_penalty)", choices=CORE_FREEDOMS),
     "core_shape": Key("str", "sphere", "the core's shape: sphere (a circle in 2D; structure.core_radius) "
                       "or plate (a rigid flat plate in the plane of the rod's axis and width, as a fish's "
                       "head plate, one sheet of surface points; structure.core_size)", choices=("sphere", "plate")),
@@ -220,14 +220,15 @@ def _check_core(s: dict, err) -> None:
 
 
 def check_free_core(s: dict, err) -> None:
-    """``core_freedom = "free"`` (ibfsi.coupling.spatial_penalty): a sphere carrying one strip of
-    layers (the spatial strip's shear and torsion stiffness come from them), started straight,
+    """``core_freedom = "free"`` (ibfsi.coupling.spatial_penalty): a sphere or a plate carrying one
+    strip of layers (the spatial strip's shear and torsion stiffness come from them), started straight,
     with the box mean of the ties' force kept; what is not built for it is refused by name."""
-    if s["core_shape"] != "sphere":
-        err("core_shape", f"core_freedom = 'free' is built for a sphere, not {s['core_shape']!r}")
+    if s["core_shape"] == "plate" and s["core_inertia"] is not None:
+        err("core_inertia", "a free plate's inertia tensor follows from its core_size and mass "
+            "(a uniform cuboid); leave core_inertia out")
     if (s.get("arms") or 1) > 1 or s.get("core_axis") is not None:
         return                                     # (refused with the arms' own message)
-    for k, why in (("linkage", "a linkage"), ("point", "named points ([[structure.point]])")):
+    for k, why in (("linkage", "a linkage"),):
         if s.get(k):
             err(k, f"{why} is not built for core_freedom = 'free'; use 'planar' or leave it out")
     if s["initial_deflection"]:

@@ -16,9 +16,9 @@ shear-weighted mid-plane ``z_s = sum G_l h_l z_l / sum G_l h_l``; one layer: ``G
 with the rectangle's end correction (Roark's Formulas, table 10.7, for b >= t: a free core's
 strip must be at least as wide as it is thick, ibfsi.structure.keys); and the rotary inertia
 per length ``rho J = (rho I_3 + rho A b^2 / 12, rho A b^2 / 12, rho I_3)`` (about d1, d2, d3).
-The core (a sphere) keeps its mass and inertia in excess of the fluid inside, isotropic:
-``m_s = m - rho V``, ``J_s = (I - I_fluid) 1`` (``structure.core_inertia``, if given, about all
-three axes); as the planar core's, both are negative for a core lighter than the fluid.  Its
+The core keeps its mass and inertia in excess of the fluid inside: ``m_s = m - rho V``; a
+sphere's isotropic ``J_s = (I - I_fluid) 1`` (``structure.core_inertia``, if given, about all
+three axes), a plate's a uniform cuboid's tensor (:func:`excess_inertia`); as the planar core's, both are negative for a core lighter than the fluid.  Its
 constant load ``core_force + (m - rho V) g`` (box components) acts on its centre; the fluid's
 share of a weight, ``structure.gravity_balance``, is ibfsi.build.weight_balance's, along all three
 directions (nothing holds a free core).
@@ -50,6 +50,22 @@ def strip_resultants(seg: dict) -> dict:
             "GJ": GJ * (1.0 - 0.63 * r * (1.0 - r ** 4 / 12.0))}
 
 
+def excess_inertia(s: dict, core, st) -> np.ndarray:
+    """The core's inertia tensor in excess of the fluid inside, in its frame (the box's at the
+    reference): a sphere's isotropic ``(I - I_fluid) 1``; a plate (length l along the rod's
+    axis, height b across its width, thickness t along its normal) a uniform cuboid's,
+    ``(m - rho V) / 12 diag(b^2 + t^2, l^2 + b^2, l^2 + t^2)`` about (axis, normal, width)."""
+    if s.get("core_shape") != "plate":
+        return (core.inertia - core.fluid_inertia) * np.eye(3)
+    l, b, t = (float(x) for x in s["core_size"])
+    width = np.cross(st.axis, st.normal)
+    m_s = core.mass - core.fluid_mass
+    J = np.zeros((3, 3))
+    for e, k in ((st.axis, b * b + t * t), (st.normal, l * l + b * b), (width, l * l + t * t)):
+        J += m_s * k / 12.0 * np.outer(e, e)
+    return J
+
+
 def build_free_core(case, st, rho_inf: float):
     """(FreeCoredStrip, CoredSpatialRodDynamics) of a built planar structure ``st`` whose core is
     free (ibfsi.structure.build.build_structure)."""
@@ -66,7 +82,7 @@ def build_free_core(case, st, rho_inf: float):
     edge = rod.rhoA * st.widths ** 2 / 12.0
     rhoJ = np.stack([rod.rhoI + edge, edge, rod.rhoI], axis=1)
     m_s = core.mass - core.fluid_mass
-    J_s = (core.inertia - core.fluid_inertia) * np.eye(3)
+    J_s = excess_inertia(s, core, st)
     dyn = CoredSpatialRodDynamics(srod, rod.rhoA, rhoJ, m_s, J_s, core.center, rho_inf=rho_inf)
     if s["core_force"] is not None:               # a constant force (box components), e.g. a tow
         dyn.core_force = dyn.core_force + np.asarray(s["core_force"], float)

@@ -259,6 +259,22 @@ class SpatialRod:
         cols_ = np.tile(dofs, (1, 12)).ravel()
         return sp.coo_matrix((Ke.ravel(), (rows, cols_)), shape=(self.ndof, self.ndof)).tocsr()
 
+    def arc_length(self) -> np.ndarray:
+        """Each node's arc length from node 0 along the reference (as the planar rod's)."""
+        return np.concatenate([[0.0], np.cumsum(self.l0)])
+
+    def active_force(self, body: bool = False) -> np.ndarray:
+        """The actuators' share of :meth:`internal_force` (its value less that with no active
+        resultants), (6 n,): ``-active_force . v`` is their power on the rod (``body``: paired
+        with the body-frame angular velocities)."""
+        saved = self.n_active, self.m_active
+        try:
+            full = self.internal_force(body=body)
+            self.n_active, self.m_active = np.zeros_like(saved[0]), np.zeros_like(saved[1])
+            return full - self.internal_force(body=body)
+        finally:
+            self.n_active, self.m_active = saved
+
     def update(self, delta: np.ndarray, body: bool = False) -> None:
         """Positions added, rotations composed: ``x += dx``, ``R <- exp([dtheta]_x) R``
         (``body``: ``R <- R exp([dTheta]_x)``)."""

@@ -418,10 +418,9 @@ def test_a_free_core_run_killed_and_resumed_is_bitwise(tmp_path):
 
 
 @pytest.mark.parametrize("extra, key", [
-    ('core_shape = "plate"\ncore_size = [0.02, 0.01, 0.001]', "core_shape"),
+    ('core_shape = "plate"\ncore_size = [0.02, 0.01, 0.001]\ncore_inertia = 1e-6', "core_inertia"),
     ("initial_deflection = 1e-3", "initial_deflection"),
     ("remove_mean_force = true", "remove_mean_force"),
-    ('[[structure.point]]\nname = "mid"\narc_length = 0.015', "point"),
     ("WIDTH", "segment"),
     ("GIVEN", "segment"),
 ])
@@ -454,33 +453,49 @@ def test_a_free_core_in_2d_is_refused():
         loads_case(text)
 
 
-def test_a_free_core_moving_in_its_plane_follows_the_planar_core():
+@pytest.mark.parametrize("shape", ["sphere", "plate"])
+def test_a_free_core_moving_in_its_plane_follows_the_planar_core(shape):
     """The same case with ``core_freedom = "planar"`` (the planar rod, Euler-Bernoulli, and a
     three-dof core): nothing but the sphere's Fibonacci points breaks the rod plane's symmetry, so
     the free core must follow the planar one in that plane, up to the two rods' formulations (the
     spatial strip's shear, rotary inertia about three axes).  40 steps of the piezo drive:
     the core's in-plane displacement within 2e-3 of the planar core's largest (measured 4.4e-4),
     the tip within 1e-4 of its largest displacement (measured 3.0e-5), the motion out of the plane
-    below 3e-3 of the in-plane (measured 1.2e-3: the sphere's points)."""
+    below 3e-3 of the in-plane (measured 1.2e-3: the sphere's points).  A plate head (20 x 10 x
+    1 mm, 3000 kg/m^3, its sheet of points symmetric about the plane; the cuboid's inertia
+    tensor): measured 1.4e-4, 5.3e-5, 0 (its points are symmetric).  The drive probe's rows
+    follow the planar ones: the named point's deflection from the carried root and the
+    actuators' power within 1e-3 of their largest (measured 2.6e-5, 4.8e-5; plate 2.4e-5,
+    9.4e-5), the root's thrust within 5e-3 (1.4e-3, 2.2e-3: the root element's axial force and
+    inertia in the two rod formulations, of either sign from step to step)."""
     from ibfsi.build import build_model
     from ibfsi.io.case import loads_case
+    from ibfsi.build import make_probes
 
-    hist = {}
+    core = ("" if shape == "sphere" else
+            'core_shape = "plate"\ncore_size = [0.02, 0.01, 0.001]\ncore_density = 3000.0')
+    text = FREE_CASE.format(t_end=0.1, output="", core=core) + \
+        '[[structure.point]]\nname = "mid"\narc_length = 0.015\n'
+    if shape == "plate":
+        text = text.replace("core_radius = 0.012\n", "")
+    hist, drive = {}, {}
     for freedom in ("free", "planar"):
-        case = loads_case(FREE_CASE.format(t_end=0.1, output="", core="")
-                          .replace('core_freedom = "free"', f'core_freedom = "{freedom}"'))
+        case = loads_case(text.replace('core_freedom = "free"', f'core_freedom = "{freedom}"'))
         model = build_model(case)
         pc = model.structure
-        rows = []
+        probe = [p for p in make_probes(case, model, 1e-3) if p.name == "drive"][0]
+        rows, drows = [], []
         for _ in range(40):
             model.step(1e-3)
             assert model.failure is None
+            drows.append([probe.row(model, None)[k] for k in ("mid_deflection", "thrust", "actuator_power")])
             if freedom == "free":
                 X, tip = pc.ga.X - pc.st.core_center, pc.ga.rod.x[-1]
             else:
                 X, tip = pc.st.core_box(pc.ga.q) - pc.st.core.center, pc.box_positions()[-1]
             rows.append(np.concatenate([X, tip]))
         hist[freedom] = np.array(rows)
+        drive[freedom] = np.array(drows)
         tip0 = (pc.ga.rod.X0[-1] if freedom == "free" else pc.st.root + pc.st.rod.X0[-1, 0] * pc.st.axis)
         hist[freedom][:, 3:] -= tip0
     a, b = hist["free"], hist["planar"]
@@ -488,9 +503,13 @@ def test_a_free_core_moving_in_its_plane_follows_the_planar_core():
     core_err = np.abs(a[:, plane] - b[:, plane]).max() / np.abs(b[:, plane]).max()
     tip_err = np.abs(a[:, 3:][:, plane] - b[:, 3:][:, plane]).max() / np.abs(b[:, 3:][:, plane]).max()
     out_of_plane = np.abs(a[:, [1, 4]]).max() / np.abs(a[:, 3:][:, plane]).max()
-    print(f"free vs planar: core {core_err:.2e}, tip {tip_err:.2e}; out of the plane {out_of_plane:.2e}")
+    d_err = np.abs(drive["free"] - drive["planar"]).max(axis=0) / np.abs(drive["planar"]).max(axis=0)
+    print(f"free vs planar ({shape}): core {core_err:.2e}, tip {tip_err:.2e}; out of the plane "
+          f"{out_of_plane:.2e}; drive rows (point, thrust, power) {d_err}")
     assert np.abs(b[:, plane]).max() > 1e-8 and np.abs(b[:, 3:]).max() > 1e-6
     assert core_err <= 2e-3 and tip_err <= 1e-4 and out_of_plane <= 3e-3
+    assert np.all(np.abs(drive["planar"]).max(axis=0) > 0)
+    assert d_err[0] <= 1e-3 and d_err[1] <= 5e-3 and d_err[2] <= 1e-3
 
 
 @pytest.mark.parametrize("balanced", [True, False])
