@@ -167,6 +167,7 @@ nav:
           - DEA fish swimming, second grid at the peak: structures/robots/de_fish_swim_fine_peak/de_fish_swim_fine_peak_table.md
           - DEA fish swimming, 0.75 Hz to 40 s: structures/robots/de_fish_swim_long/de_fish_swim_long_table.md
           - DEA fish swimming, pitch held: structures/robots/de_fish_swim_pitch_held/de_fish_swim_pitch_held_table.md
+          - DEA fish, tethered and free: structures/robots/de_fish_free/de_fish_free_table.md
           - Piezo jellyfish swimming: structures/robots/piezo_jelly_swim/piezo_jelly_swim_table.md
           - DE jellyfish swimming: structures/robots/de_jelly_swim_frequency/de_jelly_swim_frequency_table.md
           - DE jellyfish swimming, wider box: structures/robots/de_jelly_swim_wide/de_jelly_swim_wide_table.md
