@@ -1,7 +1,8 @@
 """What the tether changes: a tethered run of the DEA fish against the same case with its head free
 in six dofs (docs/structures/swim_criteria.md, addendum 12), one table, the rules applied.
 
-    python tools/tether_table.py TETHERED_POINT REPRO_RUN FREE_RUN --out docs/structures/robots/de_fish_free
+    python tools/tether_table.py TETHERED_POINT REPRO_RUN FREE_RUN --out docs/structures/robots/de_fish_free \
+        [--dt2 FREE_RUN_AT_HALF_DT]
 
 TETHERED_POINT: the stored sweep point (summary.json, diagnostics.csv); REPRO_RUN: its case rerun
 at this code to a shorter t_end (the reproduction check); FREE_RUN: the case with
@@ -74,12 +75,44 @@ def last_cycle_ranges(run: Path, period: float) -> dict:
     return out
 
 
+def growth(run: Path, column: str = "core_yaw_deg") -> float:
+    """Addendum 13: G, the envelope (largest |value|) of ``column`` over [8, 12) s over that over
+    [4, 8) s (cycles 3 and 2 at 0.25 Hz)."""
+    rs = rows(run)
+
+    def envelope(a, b):
+        return max(abs(float(r[column])) for r in rs if a <= float(r["t"]) < b)
+
+    return envelope(8.0, 12.0) / envelope(4.0, 8.0)
+
+
+def growth_verdict(g_half: float, g_full: float) -> tuple[float, str]:
+    """Addendum 13: ln G(dt/2) / ln G(dt) in 0.8-1.25: "the time step does not set the growth
+    rate", else "the time step sets the growth rate"."""
+    import math
+
+    q = math.log(g_half) / math.log(g_full)
+    return q, ("the time step does not set the growth rate" if 0.8 <= q <= 1.25
+               else "the time step sets the growth rate")
+
+
+def speed_dt_verdict(u_half: float, u_full: float) -> str:
+    """Addendum 13 (addendum 23's rule): |difference| < 0.3 mm/s "dt does not move the speed";
+    ratio 0.8-1.25 "within 20 %"; else "the time step sets the speed"."""
+    if abs(u_half - u_full) < 0.3:
+        return "dt does not move the speed"
+    if u_full != 0 and 0.8 <= u_half / u_full <= 1.25:
+        return "within 20 %"
+    return "the time step sets the speed"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("tethered", type=Path)
     ap.add_argument("repro", type=Path)
     ap.add_argument("free", type=Path)
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--dt2", type=Path, help="the free case at dt/2 (addendum 13)")
     a = ap.parse_args()
     st = json.loads((a.tethered / "summary.json").read_text())
     sf = json.loads((a.free / "summary.json").read_text())
@@ -103,6 +136,25 @@ def main():
               f"{rep['scale']:.4g} m: " + ("the stored tethered run is this code's." if same else
                                             "**not this code's: the comparison carries that caveat.**"), "",
               "The free fish, no verdict: " + ", ".join(f"{k} {val:.4g}" for k, val in extra.items()) + "."]
+    if a.dt2 is not None:
+        sh = json.loads((a.dt2 / "summary.json").read_text())
+        half = swim(sh)
+        g, gh = growth(a.free), growth(a.dt2)
+        q, gv = growth_verdict(gh, g)
+        lines += ["", "## The free fish at dt/2 (addendum 13)", "",
+                  "| run | dt (ms) | U (mm/s) | periodic | A_lab (mm) | G (yaw, cycle 3 / cycle 2) | steps | wall (s) |",
+                  "|---|---|---|---|---|---|---|---|",
+                  f"| free | {1e3 * sf['dt']:.3g} | {fre['U']:+.4g} | {fre['periodic']} | {fre['A_lab']:.4g} | {g:.4g} | "
+                  f"{fre['steps']} | {fre['wall']:.0f} |",
+                  f"| free, dt/2 | {1e3 * sh['dt']:.3g} | {half['U']:+.4g} | {half['periodic']} | {half['A_lab']:.4g} | "
+                  f"{gh:.4g} | {half['steps']} | {half['wall']:.0f} |", "",
+                  f"**Growth** (ln G(dt/2) / ln G(dt) = {q:.3f}): **{gv}**. **Speed**: "
+                  f"{half['U']:+.4g} against {fre['U']:+.4g} mm/s: **{speed_dt_verdict(half['U'], fre['U'])}**.", "",
+                  "The free fish at dt/2, no verdict: " + ", ".join(
+                      f"{k} {val:.4g}" for k, val in last_cycle_ranges(a.dt2, 1.0 / sh["drive_frequency_hz"]).items()) + "."]
+        (a.out / "free_dt2").mkdir(exist_ok=True)
+        for f in ("summary.json", "diagnostics.csv", "case.toml"):
+            shutil.copy(a.dt2 / f, a.out / "free_dt2" / f)
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "de_fish_free_table.md").write_text("\n".join(lines) + "\n")
     (a.out / "free").mkdir(exist_ok=True)
