@@ -42,9 +42,10 @@ from .penalty import PenaltyCoupling
 
 @dataclass
 class FreeCoredStrip:
-    """A thin strip (a :class:`SpatialRod`) clamped at its node 0 to a rigid core whose surface
-    points sit at ``core_offsets`` from its centre (box frame at the reference, each with its
-    share ``core_areas`` of the surface)."""
+    """A thin strip (a :class:`SpatialRod`) clamped at its node 0 to a rigid core (a sphere, or a
+    plate's sheet) whose surface points sit at ``core_offsets`` from its centre (box frame at the
+    reference, each with its share ``core_areas`` of the surface); ``core_radius``: the sphere's
+    radius or the plate's half-length (no strip markers within it plus half a spacing)."""
     rod: SpatialRod
     widths: np.ndarray
     core_center: np.ndarray
