@@ -173,9 +173,7 @@ def build_structure_coupling(case, fluid, grid):
         dyn.actuation = RodActuation.from_case(case.data["structure"], st.element_segment, st.widths)
         dyn.start(in_fluid=True)          # a_0 = 0, as the planar rod's in the implicit coupling
         common["remove_mean_force"] = False
-        balance = weight_balance(st, case.data["structure"], grid)
-        if balance is not None:
-            common["driving_force"] = list(np.asarray(s.driving_force or np.zeros(grid.dim), float) + balance)
+        _add_weight_balance(common, st, case, grid)
         return SpatialPenaltyCoupling(fluid, body, grid, dt, integrator=dyn, **common)
     system, con = st.rod, st.constraints
     if st.core is not None:
@@ -184,9 +182,7 @@ def build_structure_coupling(case, fluid, grid):
         system, con = core_system(st)
         if remove_mean is None:
             common["remove_mean_force"] = core_mean_projector(st, grid.dim)
-        balance = weight_balance(st, case.data["structure"], grid)
-        if balance is not None:
-            common["driving_force"] = list(np.asarray(s.driving_force or np.zeros(grid.dim), float) + balance)
+        _add_weight_balance(common, st, case, grid)
     ga = GeneralizedAlpha(system, con, rho_inf=s.rho_infinity,
                           variant="bossak" if s.coupling == "implicit" else "chung_hulbert")
     ga.actuation = RodActuation.from_case(case.data["structure"], st.element_segment, st.widths)
@@ -216,6 +212,14 @@ def build_structure_coupling(case, fluid, grid):
     # consistent a_0 is the vacuum one
     ga.start(in_fluid=s.coupling == "implicit")
     return PenaltyCoupling(fluid, st, grid, dt, integrator=ga, **common)
+
+
+def _add_weight_balance(common: dict, st, case, grid) -> None:
+    """Add :func:`weight_balance`'s force density, if any, to the coupling's driving force."""
+    balance = weight_balance(st, case.data["structure"], grid)
+    if balance is not None:
+        drive = case.structure.driving_force
+        common["driving_force"] = list(np.asarray(drive or np.zeros(grid.dim), float) + balance)
 
 
 def weight_balance(st, s: dict, grid):

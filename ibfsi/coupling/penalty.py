@@ -235,6 +235,37 @@ class SPDSolve:
         return self @ np.eye(self.n)
 
 
+def tied_nodes(l0, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """The nodes of a chain of elements of lengths ``l0`` that carry markers, and each one's
+    share of the arc length: the first, the last, and between them each node at least
+    ``spacing`` of arc length past the previous tied one (less 1e-9 of it), so every node where
+    the elements are that long or longer; each tied node takes half the arc to its neighbours."""
+    s_node = np.concatenate([[0.0], np.cumsum(l0)])        # arc length of each node
+    n = len(s_node)
+    tied = [0]
+    for i in range(1, n - 1):
+        if s_node[i] - s_node[tied[-1]] >= spacing * (1 - 1e-9):
+            tied.append(i)
+    tied.append(n - 1)
+    tied = np.array(tied)
+    gaps = l0 if len(tied) == n else np.diff(s_node[tied])
+    ds = np.zeros(len(tied))
+    ds[:-1] += gaps / 2
+    ds[1:] += gaps / 2
+    return tied, ds
+
+
+def chain_node_widths(widths) -> np.ndarray:
+    """A chain's node widths from its elements' (n - 1): the mean of the elements at each node."""
+    widths = np.asarray(widths, float)
+    wn = np.zeros(len(widths) + 1)
+    cnt = np.zeros(len(widths) + 1)
+    for k in (0, 1):
+        np.add.at(wn, np.arange(len(widths)) + k, widths)
+        np.add.at(cnt, np.arange(len(widths)) + k, 1)
+    return wn / cnt
+
+
 class PenaltyCoupling:
     def __init__(self, fluid, structure, grid, dt: float, *, density: float, kernel: str = "ib4",
                  stiffness_factor: float = 2.5, damping_factor: float = 1.5, integrator=None,
@@ -343,18 +374,8 @@ class PenaltyCoupling:
         40 x 20 x 40: 21.6 Hz at the default, 26.6 Hz at 1/100 of it), where at spacing h it
         does not (29.38 and 29.37 Hz)."""
         st, rod, d = self.st, self.st.rod, self.dim
-        s_node = np.concatenate([[0.0], np.cumsum(rod.l0)])   # arc length of each node
-        nodes = self._tied_nodes(s_node)
-        gaps = rod.l0 if len(nodes) == rod.n else np.diff(s_node[nodes])
-        ds = np.zeros(len(nodes))                              # each tied node's share of length
-        ds[:-1] += gaps / 2
-        ds[1:] += gaps / 2
-        wn = np.zeros(rod.n)                   # node width: the mean of its elements'
-        cnt = np.zeros(rod.n)
-        for k in (0, 1):
-            np.add.at(wn, rod.elements[:, k], st.widths)
-            np.add.at(cnt, rod.elements[:, k], 1)
-        wn /= cnt
+        nodes, ds = tied_nodes(rod.l0, self.marker_spacing or self.h)
+        wn = chain_node_widths(st.widths)
         node, offs, area, depth, arm = [], [], [], [], []
         core = self.core
         if core is not None:        # the core's surface carries the root: no rod markers within it
@@ -422,19 +443,6 @@ class PenaltyCoupling:
         self.depth = np.repeat(np.array(depth), d)
         self.K_p = (self.P.T @ sp.diags(k * self.depth) @ self.P).tocsr()
         self.C_p = (self.P.T @ sp.diags(e * self.depth) @ self.P).tocsr()
-
-    def _tied_nodes(self, s_node) -> np.ndarray:
-        """The rod nodes (at arc lengths ``s_node``) that carry markers: the first, the last, and
-        between them each node at least ``marker_spacing`` (default h) of arc length past the
-        previous tied one (less 1e-9 of it); every node where the elements are that long or longer."""
-        spacing = self.marker_spacing or self.h
-        n = len(s_node)
-        tied = [0]
-        for i in range(1, n - 1):
-            if s_node[i] - s_node[tied[-1]] >= spacing * (1 - 1e-9):
-                tied.append(i)
-        tied.append(n - 1)
-        return np.array(tied)
 
     @property
     def n_markers(self) -> int:

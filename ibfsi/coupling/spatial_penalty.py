@@ -34,10 +34,32 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..structure.frame_markers import FrameMarkers, strip_markers
+from ..structure.frame_markers import FrameMarkers
 from ..structure.spatial_dynamics import CoredSpatialRodDynamics
 from ..structure.spatial_rod import SpatialRod
-from .penalty import PenaltyCoupling
+from .penalty import PenaltyCoupling, chain_node_widths, tied_nodes
+
+
+def strip_markers(rod, widths, spacing: float, center=None, radius: float = 0.0):
+    """A spatial strip's markers, laid out as the planar rod's 3D sheet (:class:`PenaltyCoupling`:
+    :func:`tied_nodes` about ``spacing`` of arc length apart, at each across the node's width
+    (:func:`chain_node_widths`) at that spacing, cell-centred, along d3), each with its share of
+    the strip's surface; none on the nodes (at the reference) within ``radius + spacing / 2`` of
+    ``center`` (a core's surface carries them; the planar layout's rule).  Returns (body,
+    offsets (body frame), areas)."""
+    tied, ds = tied_nodes(rod.l0, spacing)
+    if center is not None:
+        keep = np.linalg.norm(rod.X0[tied] - np.asarray(center, float), axis=1) >= radius + 0.5 * spacing
+        tied, ds = tied[keep], ds[keep]
+    wn = chain_node_widths(np.broadcast_to(np.asarray(widths, float), (rod.n - 1,)))
+    body, offs, area = [], [], []
+    for i, dsi in zip(tied, ds):
+        nw = max(1, int(np.ceil(wn[i] / spacing - 1e-9)))
+        for w in (np.arange(nw) + 0.5) / nw * wn[i] - wn[i] / 2:
+            body.append(i)
+            offs.append([0.0, 0.0, w])                            # along d3, the width
+            area.append(dsi * wn[i] / nw)
+    return np.array(body), np.array(offs), np.array(area)
 
 
 @dataclass
@@ -132,15 +154,19 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
         self.ga.set_state(snap)
 
     def _ties_load(self, Xt):
-        """``dyn -> (J^T G (Y - Xt), J^T G J + H)`` (ibfsi.structure.frame_markers)."""
+        """``dyn -> (J^T G (Y - Xt), () -> J^T G J + H)`` (ibfsi.structure.frame_markers); the
+        derivative, one solve with G per column of J, only when Newton asks for it."""
         mk, G = self.markers, self.G
 
         def load(dyn):
             x, R = dyn.bodies()
-            J = mk.jacobian(R)
             w = G @ (mk.positions(x, R).ravel() - Xt)
-            K = sp.csr_matrix(J.T @ (G @ J.toarray())) + mk.geometric(R, w)
-            return mk.load(R, w), K
+
+            def tangent():
+                J = mk.jacobian(R)
+                return sp.csr_matrix(J.T @ (G @ J.toarray())) + mk.geometric(R, w)
+
+            return mk.load(R, w), tangent
 
         return load
 
@@ -153,13 +179,16 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
         return F
 
     # ------------------------------------------------------------------ diagnostics
-    def carried_normal_deflection(self) -> np.ndarray:
-        """Each node's displacement along the reference normal in the core's frame (from the root
-        the core carries: the planar ``rod_local``'s normal deflection), (n,)."""
+    def carried_displacement(self) -> np.ndarray:
+        """Each node's displacement in the core's frame, from where the core carries it (the
+        planar ``rod_local``'s): ``R_c^T (x_i - X) - (X0_i - X_0)``, (n, 3)."""
         dyn = self.ga
-        c0 = self.st.core_center
         local = (dyn.rod.x - dyn.X) @ dyn.Rc          # rows: R_c^T (x_i - X)
-        return (local - (dyn.rod.X0 - c0)) @ dyn.rod.R0[0][:, 1]
+        return local - (dyn.rod.X0 - self.st.core_center)
+
+    def carried_normal_deflection(self) -> np.ndarray:
+        """Each node's :meth:`carried_displacement` along the reference normal, (n,)."""
+        return self.carried_displacement() @ self.ga.rod.R0[0][:, 1]
 
     def lab_normal_deflection(self) -> np.ndarray:
         """Each node's displacement along the reference normal in the box (fixed axes), (n,)."""
@@ -211,10 +240,7 @@ class SpatialPenaltyCoupling(PenaltyCoupling):
         core = self.targets()[self.n_rod_markers:]
         omega = dyn.Rc @ dyn.vz[3:6]
         v_core = dyn.vz[:3] + np.cross(omega, core - dyn.X)
-        wn = np.zeros(rod.n)
-        wn[:-1] += 0.5 * self.st.widths
-        wn[1:] += 0.5 * self.st.widths
-        wn[[0, -1]] *= 2
+        wn = chain_node_widths(self.st.widths)
         width = np.concatenate([rod.R[:, :, 2] * wn[:, None], np.zeros_like(core)])
         cells = [("line", np.stack([np.arange(rod.n - 1), np.arange(1, rod.n)], axis=1)),
                  ("vertex", (rod.n + np.arange(len(core)))[:, None])]

@@ -34,7 +34,6 @@ class FreeCoreProbe(Probe):
         R0 = dyn.rod.R0[0]
         self.e = {"axial": R0[:, 0], "normal": R0[:, 1], "width": R0[:, 2]}
         self.X_ref = np.asarray(self.pc.st.core_center, float)
-        self.tip_ref = dyn.rod.X0[-1] - self.X_ref            # the tip from the centre, core frame
         self.t: list[float] = []
         self.tip: list[float] = []
         self.core_track: list[list[float]] = []
@@ -47,8 +46,7 @@ class FreeCoreProbe(Probe):
             self.period = 1.0 / periodic[0]["frequency"] if periodic else None
 
     def _tip(self):
-        dyn = self.dyn
-        d = dyn.Rc.T @ (dyn.rod.x[-1] - dyn.X) - self.tip_ref
+        d = self.pc.carried_displacement()[-1]
         return float(d @ self.e["normal"]), float(d @ self.e["axial"])
 
     def _rotation(self) -> np.ndarray:

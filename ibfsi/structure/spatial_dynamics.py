@@ -284,8 +284,9 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
     def set_load(self, load) -> None:
         """``load(self) -> (f, K)``: a configuration-dependent load on the bodies at the step's
         end, added to the residual as a restoring force (the penalty ties' ``J^T D G (Y - X~)``,
-        ibfsi.structure.frame_markers), ``f`` (n + 1, 6) with body-frame moments and ``K`` its
-        derivative along the body-frame update (6 (n + 1) square); None: none.  The iteration
+        ibfsi.structure.frame_markers), ``f`` (n + 1, 6) with body-frame moments and ``K()``,
+        called only where a Newton matrix is built (not on the converged iterate), its derivative
+        along the body-frame update (6 (n + 1) square); None: none.  The iteration
         matrix is Newton's up to the slave root's second-order terms (its position row takes
         ``-R_c [o]_x`` without the core's right Jacobian; the derivatives of ``L(R_c)`` and of
         the centripetal term are left out): 3e-5 of it, measured against differences with the
@@ -392,7 +393,7 @@ class CoredSpatialRodDynamics(SpatialRodDynamics):
 
                 raise NewtonDiverged(f"cored spatial rod: Newton did not converge at t = {self.t + h:g} "
                                      f"(residual {np.max(np.abs(r)):.3e} of {scale:.3e})")
-            S = self._matrix(v_new, h, dq, K_load)
+            S = self._matrix(v_new, h, dq, K_load() if has_load else None)
             vdz = vdz + spla.spsolve(S.tocsc(), -r)
             self.newton_iterations += 1
         self.vdz, self.az, self.vz = vdz, a_new, v_new
